@@ -1,0 +1,121 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkOBufferToPolyData.h"
+
+#include "vtkCellArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkOBuffer.h"
+#include "vtkOBufferPositionArray.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkSMPTools.h"
+
+#include <numeric>
+#include <string>
+
+vtkStandardNewMacro(vtkOBufferToPolyData);
+
+vtkOBufferToPolyData::vtkOBufferToPolyData() = default;
+vtkOBufferToPolyData::~vtkOBufferToPolyData() = default;
+
+namespace
+{
+template <typename T>
+void Decode(vtkOBufferPositionArray* positions, T* out, vtkIdType n)
+{
+  vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
+    double x[3];
+    for (vtkIdType i = begin; i < end; ++i)
+    {
+      positions->GetTypedTuple(i, x);
+      out[3 * i] = static_cast<T>(x[0]);
+      out[3 * i + 1] = static_cast<T>(x[1]);
+      out[3 * i + 2] = static_cast<T>(x[2]);
+    }
+  });
+}
+} // namespace
+
+int vtkOBufferToPolyData::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkPolyData* inputData = vtkPolyData::GetData(inputVector[0]);
+  vtkPolyData* output = vtkPolyData::GetData(outputVector);
+  vtkNew<vtkOBuffer> input;
+  std::string why;
+  if (!input->Adopt(inputData, &why))
+  {
+    vtkErrorMacro("The input is not an O-buffer: " << why);
+    return 0;
+  }
+  const vtkIdType n = input->GetNumberOfSamples();
+  auto* positions = vtkOBufferPositionArray::SafeDownCast(input->GetPoints()->GetData());
+
+  vtkNew<vtkPoints> points;
+  if (this->OutputPointsPrecision == SINGLE_PRECISION)
+  {
+    vtkNew<vtkFloatArray> xyz;
+    xyz->SetNumberOfComponents(3);
+    xyz->SetNumberOfTuples(n);
+    Decode(positions, xyz->GetPointer(0), n);
+    points->SetData(xyz);
+  }
+  else
+  {
+    vtkNew<vtkDoubleArray> xyz;
+    xyz->SetNumberOfComponents(3);
+    xyz->SetNumberOfTuples(n);
+    Decode(positions, xyz->GetPointer(0), n);
+    points->SetData(xyz);
+  }
+  output->SetPoints(points);
+  this->UpdateProgress(0.5);
+
+  output->GetPointData()->ShallowCopy(input->GetPointData());
+  if (this->PassOBufferArrays)
+  {
+    output->GetFieldData()->ShallowCopy(input->GetFieldData());
+  }
+  else
+  {
+    output->GetPointData()->RemoveArray(vtkOBuffer::OffsetsArrayName());
+    output->GetPointData()->RemoveArray(vtkOBuffer::LocalIndexArrayName());
+    vtkFieldData* fd = input->GetFieldData();
+    for (int i = 0; i < fd->GetNumberOfArrays(); ++i)
+    {
+      const char* name = fd->GetArrayName(i);
+      if (!name || std::string(name).rfind("OBuffer", 0) != 0)
+      {
+        output->GetFieldData()->AddArray(fd->GetAbstractArray(i));
+      }
+    }
+  }
+
+  if (this->GenerateVertices)
+  {
+    vtkNew<vtkIdTypeArray> offsets;
+    offsets->SetNumberOfValues(n + 1);
+    std::iota(offsets->GetPointer(0), offsets->GetPointer(0) + n + 1, vtkIdType(0));
+    vtkNew<vtkIdTypeArray> connectivity;
+    connectivity->SetNumberOfValues(n);
+    std::iota(connectivity->GetPointer(0), connectivity->GetPointer(0) + n, vtkIdType(0));
+    vtkNew<vtkCellArray> verts;
+    verts->SetData(offsets, connectivity);
+    output->SetVerts(verts);
+  }
+  this->UpdateProgress(1.0);
+  return 1;
+}
+
+void vtkOBufferToPolyData::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "GenerateVertices: " << this->GenerateVertices << "\n";
+  os << indent << "PassOBufferArrays: " << this->PassOBufferArrays << "\n";
+  os << indent << "OutputPointsPrecision: " << this->OutputPointsPrecision << "\n";
+}

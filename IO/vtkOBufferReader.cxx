@@ -1,0 +1,497 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkOBufferReader.h"
+
+#include "OBufferFileFormat.h"
+#include "OBufferGrid.h"
+#include "vtkDataArray.h"
+#include "vtkFloatArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkOBuffer.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkTypeInt64Array.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnsignedShortArray.h"
+#include "vtk_zlib.h"
+
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+vtkStandardNewMacro(vtkOBufferReader);
+
+namespace
+{
+namespace fmt = obuffer::file;
+
+/// Bytes from a file or a string, with the count of what is left.
+class Input
+{
+public:
+  Input(const unsigned char* data, std::uint64_t size)
+    : Data(data)
+    , Size(size)
+  {
+  }
+  std::uint64_t Remaining() const { return this->Size - this->Position; }
+  bool Read(unsigned char* out, std::uint64_t n)
+  {
+    if (n > this->Remaining())
+    {
+      return false;
+    }
+    if (n > 0)
+    {
+      std::memcpy(out, this->Data + this->Position, static_cast<size_t>(n));
+    }
+    this->Position += n;
+    return true;
+  }
+
+private:
+  const unsigned char* Data;
+  std::uint64_t Size;
+  std::uint64_t Position = 0;
+};
+
+struct ReadError
+{
+  std::string Message;
+};
+
+[[noreturn]] void Fail(const std::string& message)
+{
+  throw ReadError{ message };
+}
+
+/**
+ * Read the next section, which must carry `tag`. `expected` is the decoded size the counts
+ * imply, or 0 with `variable` set when the payload describes its own size.
+ */
+void ReadSection(Input& in, const char tag[4], std::uint64_t expected, bool variable,
+  std::vector<unsigned char>& payload)
+{
+  const std::string name(tag, 4);
+  unsigned char header[fmt::SectionHeaderSize];
+  if (!in.Read(header, sizeof(header)))
+  {
+    Fail("the file is truncated before section " + name);
+  }
+  if (fmt::GetU32(header + 28) != static_cast<std::uint32_t>(crc32(0L, header, 28)))
+  {
+    Fail("the header of section " + name + " fails its checksum");
+  }
+  if (std::memcmp(header, tag, 4) != 0)
+  {
+    Fail("section " + name + " is missing or out of order");
+  }
+  const std::uint16_t codec = fmt::GetU16(header + 4);
+  const std::uint16_t shuffle = fmt::GetU16(header + 6);
+  const std::uint64_t decoded = fmt::GetU64(header + 8);
+  const std::uint64_t stored = fmt::GetU64(header + 16);
+  if (codec != fmt::Raw && codec != fmt::Zlib)
+  {
+    Fail("section " + name + " uses an unknown codec");
+  }
+  if (shuffle != 1 && shuffle != 2 && shuffle != 4 && shuffle != 8)
+  {
+    Fail("section " + name + " has an invalid shuffle size");
+  }
+  if (!variable && decoded != expected)
+  {
+    Fail("section " + name + " has the wrong size for the counts in the header");
+  }
+  if (stored > in.Remaining())
+  {
+    Fail("the file is truncated inside section " + name);
+  }
+  if ((codec == fmt::Raw && stored != decoded) ||
+    (codec == fmt::Zlib && decoded > stored * fmt::MaximumZlibRatio + 64))
+  {
+    Fail("section " + name + " claims more data than it holds");
+  }
+  std::vector<unsigned char> raw(static_cast<size_t>(stored));
+  in.Read(raw.data(), stored);
+  if (codec == fmt::Zlib)
+  {
+    std::vector<unsigned char> inflated(static_cast<size_t>(decoded));
+    uLongf size = static_cast<uLongf>(decoded);
+    if (uncompress(inflated.data(), &size, raw.data(), static_cast<uLong>(stored)) != Z_OK ||
+      size != decoded)
+    {
+      Fail("section " + name + " is not a valid zlib stream of its stated size");
+    }
+    raw.swap(inflated);
+  }
+  if (shuffle > 1)
+  {
+    fmt::Unshuffle(raw.data(), decoded, shuffle, payload);
+  }
+  else
+  {
+    payload.swap(raw);
+  }
+  if (fmt::GetU32(header + 24) !=
+    static_cast<std::uint32_t>(crc32_z(0L, payload.data(), static_cast<z_size_t>(decoded))))
+  {
+    Fail("section " + name + " fails its checksum");
+  }
+}
+
+bool IsReadableType(int type)
+{
+  switch (type)
+  {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR:
+    case VTK_UNSIGNED_CHAR:
+    case VTK_SHORT:
+    case VTK_UNSIGNED_SHORT:
+    case VTK_INT:
+    case VTK_UNSIGNED_INT:
+    case VTK_LONG:
+    case VTK_UNSIGNED_LONG:
+    case VTK_LONG_LONG:
+    case VTK_UNSIGNED_LONG_LONG:
+    case VTK_ID_TYPE:
+    case VTK_FLOAT:
+    case VTK_DOUBLE:
+      return true;
+    default:
+      return false;
+  }
+}
+
+std::uint64_t Checked(std::uint64_t a, std::uint64_t b)
+{
+  std::uint64_t r = 0;
+  if (!fmt::MultiplyChecked(a, b, r))
+  {
+    Fail("a count in the header is too large");
+  }
+  return r;
+}
+
+/// Parse a whole .obuf image into `output`.
+void Parse(Input& in, vtkOBuffer* output)
+{
+  unsigned char header[fmt::HeaderSize];
+  if (!in.Read(header, sizeof(header)))
+  {
+    Fail("the file is shorter than the .obuf header");
+  }
+  if (std::memcmp(header, fmt::Magic, 8) != 0)
+  {
+    Fail("not an .obuf file (wrong magic)");
+  }
+  const std::uint32_t version = fmt::GetU32(header + 8);
+  if (version != fmt::Version)
+  {
+    Fail("unsupported .obuf version " + std::to_string(version) + " (this reader knows 1)");
+  }
+  if (fmt::GetU32(header + 124) != static_cast<std::uint32_t>(crc32(0L, header, 124)))
+  {
+    Fail("the header fails its checksum");
+  }
+  if (fmt::GetU32(header + 12) != fmt::HeaderSize || fmt::GetU32(header + 116) != 0 ||
+    fmt::GetU32(header + 120) != 0)
+  {
+    Fail("the header has an unknown size or flags");
+  }
+  obuffer::Grid grid;
+  grid.Dimension = static_cast<int>(fmt::GetU32(header + 16));
+  grid.BitsPerAxis = static_cast<int>(fmt::GetU32(header + 20) & 0xff);
+  if (fmt::GetU32(header + 20) > 16)
+  {
+    Fail("the header's bits per axis is out of range");
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    grid.Origin[a] = fmt::GetF64(header + 24 + 8 * a);
+    grid.Spacing[a] = fmt::GetF64(header + 48 + 8 * a);
+    grid.Dimensions[a] = static_cast<std::int64_t>(fmt::GetU64(header + 72 + 8 * a));
+  }
+  if (const char* bad = grid.Validate(); *bad)
+  {
+    Fail(std::string("the header's base grid is invalid: ") + bad);
+  }
+  const std::uint64_t n = fmt::GetU64(header + 96);
+  const std::uint64_t nb = fmt::GetU64(header + 104);
+  const std::uint32_t arrays = fmt::GetU32(header + 112);
+  if (n > (std::uint64_t(1) << 48) || nb > n ||
+    nb > static_cast<std::uint64_t>(grid.NumberOfBricks()) || (n > 0 && nb == 0))
+  {
+    Fail("the header's sample or brick count is impossible");
+  }
+  if (arrays > fmt::MaximumAttributeArrays)
+  {
+    Fail("the header claims too many attribute arrays");
+  }
+  const int d = grid.Dimension;
+
+  // Bricks.
+  std::vector<unsigned char> payload;
+  ReadSection(in, "BKEY", Checked(nb, 8), false, payload);
+  vtkNew<vtkTypeInt64Array> keys;
+  keys->SetNumberOfValues(static_cast<vtkIdType>(nb));
+  if (nb > 0)
+  {
+    std::memcpy(keys->GetPointer(0), payload.data(), payload.size());
+  }
+  ReadSection(in, "BCNT", Checked(nb, 4), false, payload);
+  vtkNew<vtkIdTypeArray> starts;
+  starts->SetNumberOfValues(static_cast<vtkIdType>(nb + 1));
+  std::uint64_t total = 0;
+  for (std::uint64_t b = 0; b < nb; ++b)
+  {
+    starts->SetValue(static_cast<vtkIdType>(b), static_cast<vtkIdType>(total));
+    const std::uint32_t count = fmt::GetU32(payload.data() + 4 * b);
+    if (count == 0)
+    {
+      Fail("a brick is empty");
+    }
+    total += count;
+    if (total > n)
+    {
+      Fail("the bricks hold more samples than the header says");
+    }
+  }
+  if (total != n)
+  {
+    Fail("the bricks hold fewer samples than the header says");
+  }
+  starts->SetValue(static_cast<vtkIdType>(nb), static_cast<vtkIdType>(n));
+
+  // Local indices.
+  ReadSection(in, "LOCI", fmt::PackedSize(n, obuffer::LocalIndexBits), false, payload);
+  vtkNew<vtkUnsignedShortArray> local;
+  local->SetNumberOfValues(static_cast<vtkIdType>(n));
+  {
+    fmt::BitReader bits(payload.data(), payload.size());
+    unsigned short* l = local->GetPointer(0);
+    for (std::uint64_t i = 0; i < n; ++i)
+    {
+      l[i] = static_cast<unsigned short>(bits.Get(obuffer::LocalIndexBits));
+    }
+  }
+
+  // Offsets.
+  const std::uint64_t values = Checked(n, static_cast<std::uint64_t>(d));
+  vtkSmartPointer<vtkDataArray> offsets;
+  if (grid.BitsPerAxis == 0)
+  {
+    ReadSection(in, "OFFS", Checked(values, 4), false, payload);
+    auto floats = vtkSmartPointer<vtkFloatArray>::New();
+    floats->SetNumberOfComponents(d);
+    floats->SetNumberOfTuples(static_cast<vtkIdType>(n));
+    if (values > 0)
+    {
+      std::memcpy(floats->GetPointer(0), payload.data(), payload.size());
+    }
+    offsets = floats;
+  }
+  else
+  {
+    ReadSection(in, "OFFS", fmt::PackedSize(values, grid.BitsPerAxis), false, payload);
+    fmt::BitReader bits(payload.data(), payload.size());
+    if (grid.BitsPerAxis <= 8)
+    {
+      auto bytes = vtkSmartPointer<vtkUnsignedCharArray>::New();
+      bytes->SetNumberOfComponents(d);
+      bytes->SetNumberOfTuples(static_cast<vtkIdType>(n));
+      unsigned char* o = bytes->GetPointer(0);
+      for (std::uint64_t v = 0; v < values; ++v)
+      {
+        o[v] = static_cast<unsigned char>(bits.Get(grid.BitsPerAxis));
+      }
+      offsets = bytes;
+    }
+    else
+    {
+      auto shorts = vtkSmartPointer<vtkUnsignedShortArray>::New();
+      shorts->SetNumberOfComponents(d);
+      shorts->SetNumberOfTuples(static_cast<vtkIdType>(n));
+      unsigned short* o = shorts->GetPointer(0);
+      for (std::uint64_t v = 0; v < values; ++v)
+      {
+        o[v] = static_cast<unsigned short>(bits.Get(grid.BitsPerAxis));
+      }
+      offsets = shorts;
+    }
+  }
+
+  // Attributes.
+  vtkPointData* pd = output->GetPointData();
+  std::set<std::string> names;
+  for (std::uint32_t i = 0; i < arrays; ++i)
+  {
+    ReadSection(in, "ATTR", 0, true, payload);
+    if (payload.size() < 2)
+    {
+      Fail("an attribute section is too short");
+    }
+    const std::uint16_t nameLength = fmt::GetU16(payload.data());
+    if (payload.size() < 2u + nameLength + 20u)
+    {
+      Fail("an attribute section is too short for its name");
+    }
+    const std::string name(reinterpret_cast<const char*>(payload.data() + 2), nameLength);
+    const unsigned char* p = payload.data() + 2 + nameLength;
+    const int type = static_cast<int>(fmt::GetU32(p));
+    const std::uint32_t components = fmt::GetU32(p + 4);
+    const std::uint64_t tuples = fmt::GetU64(p + 8);
+    const std::int32_t role = static_cast<std::int32_t>(fmt::GetU32(p + 16));
+    if (!IsReadableType(type) || components < 1 || components > fmt::MaximumComponents)
+    {
+      Fail("attribute '" + name + "' has an unknown type or component count");
+    }
+    if (tuples != n)
+    {
+      Fail("attribute '" + name + "' does not have one tuple per sample");
+    }
+    if (name.empty() || name.find('\0') != std::string::npos || !names.insert(name).second ||
+      name == vtkOBuffer::OffsetsArrayName() || name == vtkOBuffer::LocalIndexArrayName())
+    {
+      Fail("attribute name '" + name + "' is empty, repeated or reserved");
+    }
+    if (role < -1 || role >= vtkDataSetAttributes::NUM_ATTRIBUTES)
+    {
+      Fail("attribute '" + name + "' has an invalid role");
+    }
+    vtkSmartPointer<vtkDataArray> array = vtk::TakeSmartPointer(vtkDataArray::CreateDataArray(type));
+    const std::uint64_t bytes =
+      Checked(Checked(tuples, components), static_cast<std::uint64_t>(array->GetDataTypeSize()));
+    if (payload.size() != 2u + nameLength + 20u + bytes)
+    {
+      Fail("attribute '" + name + "' has the wrong size");
+    }
+    array->SetName(name.c_str());
+    array->SetNumberOfComponents(static_cast<int>(components));
+    array->SetNumberOfTuples(static_cast<vtkIdType>(tuples));
+    if (bytes > 0)
+    {
+      std::memcpy(array->GetVoidPointer(0), p + 20, static_cast<size_t>(bytes));
+    }
+    pd->AddArray(array);
+    if (role >= 0)
+    {
+      pd->SetActiveAttribute(name.c_str(), role);
+    }
+  }
+  ReadSection(in, "END ", 0, false, payload);
+  if (in.Remaining() != 0)
+  {
+    Fail("the file has bytes after its END section");
+  }
+
+  std::string why;
+  if (!output->SetStructure(grid, offsets, local, keys, starts, &why))
+  {
+    Fail("the O-buffer in the file is inconsistent: " + why);
+  }
+}
+} // namespace
+
+vtkOBufferReader::vtkOBufferReader()
+{
+  this->SetNumberOfInputPorts(0);
+}
+
+vtkOBufferReader::~vtkOBufferReader()
+{
+  this->SetFileName(nullptr);
+}
+
+void vtkOBufferReader::SetInputString(const char* data, int length)
+{
+  this->InputString.assign(data ? data : "", data ? static_cast<size_t>(length) : 0);
+  this->Modified();
+}
+
+void vtkOBufferReader::SetInputString(const std::string& data)
+{
+  this->InputString = data;
+  this->Modified();
+}
+
+int vtkOBufferReader::CanReadFile(const char* fileName)
+{
+  if (!fileName)
+  {
+    return 0;
+  }
+  std::ifstream file(fileName, std::ios::binary);
+  char magic[8] = {};
+  file.read(magic, 8);
+  return file && std::memcmp(magic, fmt::Magic, 8) == 0 ? 1 : 0;
+}
+
+int vtkOBufferReader::RequestData(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  vtkOBuffer* output = vtkOBuffer::GetData(outputVector);
+  output->Initialize();
+  this->LastError.clear();
+  std::string bytes;
+  if (!this->ReadFromInputString)
+  {
+    if (!this->FileName || !*this->FileName)
+    {
+      this->LastError = "no FileName was set";
+      vtkErrorMacro("Cannot read: " << this->LastError << ".");
+      return 0;
+    }
+    std::ifstream file(this->FileName, std::ios::binary | std::ios::ate);
+    if (!file)
+    {
+      this->LastError = std::string("cannot open '") + this->FileName + "'";
+      vtkErrorMacro("Cannot read: " << this->LastError << ".");
+      return 0;
+    }
+    const std::streamoff size = file.tellg();
+    file.seekg(0);
+    bytes.resize(static_cast<size_t>(size > 0 ? size : 0));
+    file.read(&bytes[0], static_cast<std::streamsize>(bytes.size()));
+    if (!file)
+    {
+      this->LastError = std::string("reading '") + this->FileName + "' failed";
+      vtkErrorMacro("Cannot read: " << this->LastError << ".");
+      return 0;
+    }
+  }
+  const std::string& data = this->ReadFromInputString ? this->InputString : bytes;
+  Input in(reinterpret_cast<const unsigned char*>(data.data()), data.size());
+  vtkNew<vtkOBuffer> result;
+  try
+  {
+    Parse(in, result);
+  }
+  catch (const ReadError& e)
+  {
+    this->LastError = e.Message;
+  }
+  catch (const std::bad_alloc&)
+  {
+    this->LastError = "not enough memory for the data the file describes";
+  }
+  if (!this->LastError.empty())
+  {
+    vtkErrorMacro("Cannot read "
+      << (this->ReadFromInputString ? std::string("the input string")
+                                    : std::string("'") + this->FileName + "'")
+      << ": " << this->LastError << ".");
+    return 0;
+  }
+  output->ShallowCopy(result);
+  return 1;
+}
+
+void vtkOBufferReader::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
+  os << indent << "ReadFromInputString: " << this->ReadFromInputString << "\n";
+}
