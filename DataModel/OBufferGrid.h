@@ -149,14 +149,21 @@ struct Grid
    */
   bool Locate(const double x[3], std::int64_t ijk[3], double offset[3]) const
   {
-    // Positions within BoxTolerance grid units outside the box (round-off of the bounds a grid
-    // was fitted to) belong to the boundary cells, with the offset clamped to 1/2.
-    constexpr double BoxTolerance = 1e-9;
+    // Positions a round-off outside the box (the bounds a grid was fitted to, computed in
+    // double from coordinates that may be large next to the cell size) belong to the boundary
+    // cells, with the offset clamped to 1/2.
     for (int a = 0; a < this->Dimension; ++a)
     {
+      if (!std::isfinite(x[a]))
+      {
+        return false;
+      }
       const double u = this->GridCoordinate(a, x[a]);
       const double top = static_cast<double>(this->Dimensions[a]) - 0.5;
-      if (!(u >= -0.5 - BoxTolerance) || !(u <= top + BoxTolerance))
+      const double tolerance = 1e-9 +
+        8.0 * std::numeric_limits<double>::epsilon() * (std::fabs(x[a]) + std::fabs(this->Origin[a])) /
+          this->Spacing[a];
+      if (!(u >= -0.5 - tolerance) || !(u <= top + tolerance))
       {
         return false; // outside, or NaN
       }

@@ -39,7 +39,7 @@ public:
   ///@{
   /// vtkAlgorithm::SINGLE_PRECISION or DOUBLE_PRECISION (and DEFAULT_PRECISION, which is
   /// double: the precision positions are decoded in). Default DEFAULT_PRECISION.
-  vtkSetClampMacro(OutputPointsPrecision, int, DEFAULT_PRECISION, DOUBLE_PRECISION);
+  vtkSetClampMacro(OutputPointsPrecision, int, SINGLE_PRECISION, DEFAULT_PRECISION);
   vtkGetMacro(OutputPointsPrecision, int);
   ///@}
 

@@ -85,8 +85,30 @@ int vtkPolyDataToOBuffer::RequestData(
   }
   this->UpdateProgress(0.1);
 
-  const bool explicitBounds = this->Bounds[0] <= this->Bounds[1] &&
-    this->Bounds[2] <= this->Bounds[3] && this->Bounds[4] <= this->Bounds[5];
+  int invertedAxes = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    invertedAxes += this->Bounds[2 * a] > this->Bounds[2 * a + 1] ? 1 : 0;
+  }
+  if (invertedAxes == 1 || invertedAxes == 2)
+  {
+    vtkErrorMacro("Bounds are inverted on " << invertedAxes
+                                            << " axis(es): each minimum must not exceed its "
+                                               "maximum (leave all three inverted for 'unset').");
+    return 0;
+  }
+  const bool explicitBounds = invertedAxes == 0;
+  const bool spacingUnset = this->Spacing[0] == 0.0 && this->Spacing[1] == 0.0 &&
+    this->Spacing[2] == 0.0;
+  for (int a = 0; a < 3 && !spacingUnset; ++a)
+  {
+    if (!(this->Spacing[a] > 0.0) || !std::isfinite(this->Spacing[a]))
+    {
+      vtkErrorMacro("Spacing must be positive and finite on every axis, or (0, 0, 0) to fit "
+                    "the grid from Resolution.");
+      return 0;
+    }
+  }
   double bounds[6];
   if (explicitBounds)
   {
@@ -98,7 +120,8 @@ int vtkPolyDataToOBuffer::RequestData(
   }
   obuffer::Grid grid;
   if (const char* why =
-        obuffer::FitGrid(bounds, this->Resolution, this->Spacing, 3, this->BitsPerAxis, grid);
+        obuffer::FitGrid(bounds, this->Resolution, spacingUnset ? nullptr : this->Spacing, 3,
+          this->BitsPerAxis, grid);
       *why)
   {
     vtkErrorMacro("Cannot fit a base grid to " << (explicitBounds ? "Bounds" : "the input")

@@ -48,13 +48,15 @@ public:
   ///@}
 
   ///@{
-  /// Explicit cell size; used when every component is > 0. Default (0, 0, 0): unset.
+  /// Explicit cell size, every component > 0. Default (0, 0, 0): unset, Resolution decides.
+  /// Anything else (a zero, negative or non-finite component) is an error.
   vtkSetVector3Macro(Spacing, double);
   vtkGetVector3Macro(Spacing, double);
   ///@}
 
   ///@{
-  /// Box the grid covers; unset (min > max, the default) means the input's bounds.
+  /// Box the grid covers. Unset (every min > max, the default) means the input's bounds;
+  /// inverted on one or two axes only is an error.
   vtkSetVector6Macro(Bounds, double);
   vtkGetVector6Macro(Bounds, double);
   ///@}

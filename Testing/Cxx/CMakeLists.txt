@@ -1,1 +1,11 @@
-# C++ tests
+obuffer_add_gtest(TestOBufferGrid
+  SOURCES TestOBufferGrid.cxx
+  LIBRARIES OBuffer::DataModel)
+
+obuffer_add_gtest(TestOBuffer
+  SOURCES TestOBuffer.cxx
+  LIBRARIES OBuffer::DataModel VTK::CommonCore VTK::CommonDataModel VTK::CommonMath)
+
+obuffer_add_gtest(TestPointsToOBuffer
+  SOURCES TestPointsToOBuffer.cxx
+  LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::IOPLY VTK::CommonMath)

@@ -1,0 +1,422 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// vtkOBuffer and vtkOBufferBuilder: render form, cell lookup, copies, adoption, memory.
+#include "OBufferGrid.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkIntArray.h"
+#include "vtkMath.h"
+#include "vtkNew.h"
+#include "vtkOBuffer.h"
+#include "vtkOBufferBuilder.h"
+#include "vtkOBufferPositionArray.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkTypeInt64Array.h"
+#include "vtkUnsignedShortArray.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <tuple>
+
+namespace
+{
+struct Sample
+{
+  double X[3];
+  double Value;
+};
+
+std::vector<Sample> RandomSamples(int n, const double lo, const double hi, unsigned seed)
+{
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(lo, hi);
+  std::vector<Sample> s(n);
+  for (int i = 0; i < n; ++i)
+  {
+    s[i] = { { u(rng), u(rng), u(rng) }, static_cast<double>(i) };
+  }
+  return s;
+}
+
+/// An O-buffer with a "Value" attribute equal to the insertion id.
+void Build(vtkOBuffer* out, const std::vector<Sample>& samples, int bits, int rule, int dims = 40,
+  double spacing = 0.25, int dimension = 3)
+{
+  vtkNew<vtkOBufferBuilder> builder;
+  const double origin[3] = { 0, 0, 0 };
+  const double h[3] = { spacing, spacing, spacing };
+  const int d[3] = { dims, dims, dimension == 3 ? dims : 1 };
+  ASSERT_TRUE(builder->SetGrid(origin, h, d, dimension, bits));
+  builder->SetCellRule(rule);
+  vtkNew<vtkDoubleArray> value;
+  value->SetName("Value");
+  for (const Sample& s : samples)
+  {
+    double x[3] = { s.X[0], s.X[1], dimension == 3 ? s.X[2] : 0.0 };
+    const vtkIdType id = builder->InsertNextSample(x);
+    if (id >= 0)
+    {
+      value->InsertValue(id, s.Value);
+    }
+  }
+  value->SetNumberOfTuples(builder->GetNumberOfSamples());
+  builder->GetSampleData()->AddArray(value);
+  builder->GetSampleData()->SetActiveScalars("Value");
+  ASSERT_TRUE(builder->Finalize(out));
+}
+} // namespace
+
+TEST(OBuffer, RenderFormIsSortedAndDecodesWithinTheBound)
+{
+  const auto samples = RandomSamples(5000, -0.1, 9.8, 1); // inside [-0.125, 9.875]
+  vtkNew<vtkOBuffer> ob;
+  Build(ob, samples, 8, vtkOBufferBuilder::KEEP_ALL);
+  ASSERT_EQ(ob->GetNumberOfSamples(), 5000);
+  EXPECT_EQ(ob->GetDimension(), 3);
+  EXPECT_EQ(ob->GetBitsPerAxis(), 8);
+  EXPECT_EQ(ob->GetDimensions()[0], 40);
+  EXPECT_TRUE(vtkOBuffer::HasOBufferStructure(ob));
+  EXPECT_EQ(ob->GetPointData()->GetScalars()->GetName(), std::string("Value"));
+
+  // Order: bricks increasing, grid points increasing inside a brick, ids within a cell.
+  vtkDataArray* value = ob->GetPointData()->GetArray("Value");
+  std::uint64_t last = 0;
+  const double bound = std::sqrt(3.0) / 2.0 / 256.0 * 0.25;
+  obuffer::Grid grid;
+  ob->GetGrid(grid);
+  for (vtkIdType b = 0; b < ob->GetNumberOfBricks(); ++b)
+  {
+    vtkIdType range[2];
+    ob->GetBrickSampleRange(b, range);
+    ASSERT_LT(range[0], range[1]);
+    for (vtkIdType i = range[0]; i < range[1]; ++i)
+    {
+      int ijk[3];
+      ob->GetSampleGridPoint(i, ijk);
+      const std::int64_t p[3] = { ijk[0], ijk[1], ijk[2] };
+      const std::uint64_t key = grid.SortKey(p);
+      ASSERT_GE(key, last);
+      if (key == last && i > 0)
+      {
+        ASSERT_GT(value->GetTuple1(i), value->GetTuple1(i - 1)); // insertion order
+      }
+      last = key;
+      const Sample& s = samples[static_cast<size_t>(value->GetTuple1(i))];
+      double x[3];
+      ob->GetSamplePosition(i, x);
+      ASSERT_LE(std::sqrt(vtkMath::Distance2BetweenPoints(x, s.X)), bound * (1 + 1e-9));
+      double y[3];
+      ob->GetPoint(i, y); // the vtkPoints path decodes the same position
+      ASSERT_EQ(x[0], y[0]);
+      ASSERT_EQ(x[1], y[1]);
+      ASSERT_EQ(x[2], y[2]);
+      // The nearest grid point of the original position is the sample's grid point.
+      ASSERT_EQ(ijk[0], static_cast<int>(std::floor(s.X[0] / 0.25 + 0.5)));
+    }
+  }
+}
+
+TEST(OBuffer, FindCellSamplesMatchesABruteForceIndex)
+{
+  const auto samples = RandomSamples(3000, 0.0, 4.0, 2); // dense: several per cell
+  vtkNew<vtkOBuffer> ob;
+  Build(ob, samples, 4, vtkOBufferBuilder::KEEP_ALL, 20, 0.25);
+  std::map<std::tuple<int, int, int>, int> count;
+  for (const Sample& s : samples)
+  {
+    count[{ static_cast<int>(std::floor(s.X[0] / 0.25 + 0.5)),
+      static_cast<int>(std::floor(s.X[1] / 0.25 + 0.5)),
+      static_cast<int>(std::floor(s.X[2] / 0.25 + 0.5)) }]++;
+  }
+  int nonEmpty = 0;
+  for (int k = 0; k < 20; ++k)
+  {
+    for (int j = 0; j < 20; ++j)
+    {
+      for (int i = 0; i < 20; ++i)
+      {
+        const int ijk[3] = { i, j, k };
+        vtkIdType range[2];
+        const bool found = ob->FindCellSamples(ijk, range);
+        const auto it = count.find({ i, j, k });
+        const int expected = it == count.end() ? 0 : it->second;
+        ASSERT_EQ(found, expected > 0);
+        ASSERT_EQ(range[1] - range[0], expected);
+        for (vtkIdType s = range[0]; s < range[1]; ++s)
+        {
+          int p[3];
+          ob->GetSampleGridPoint(s, p);
+          ASSERT_EQ(p[0], i);
+          ASSERT_EQ(p[1], j);
+          ASSERT_EQ(p[2], k);
+        }
+        nonEmpty += found ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_EQ(nonEmpty, static_cast<int>(count.size()));
+  const int outside[3] = { 20, 0, 0 };
+  vtkIdType range[2];
+  EXPECT_FALSE(ob->FindCellSamples(outside, range));
+}
+
+TEST(OBuffer, KeepNearestKeepsOneSamplePerCellByTheDocumentedRule)
+{
+  const auto samples = RandomSamples(4000, 0.0, 2.0, 3);
+  vtkNew<vtkOBuffer> ob;
+  Build(ob, samples, 16, vtkOBufferBuilder::KEEP_NEAREST, 10, 0.25);
+  // Brute force: per cell, the sample nearest its grid point (exact doubles), lowest id on ties.
+  std::map<std::tuple<int, int, int>, std::pair<double, int>> best;
+  for (int id = 0; id < static_cast<int>(samples.size()); ++id)
+  {
+    const Sample& s = samples[id];
+    int c[3];
+    double r2 = 0;
+    for (int a = 0; a < 3; ++a)
+    {
+      c[a] = static_cast<int>(std::floor(s.X[a] / 0.25 + 0.5));
+      const double o = obuffer::DequantizeOffset(
+        obuffer::QuantizeOffset(s.X[a] / 0.25 - c[a], 16), 16);
+      r2 += o * o;
+    }
+    auto key = std::make_tuple(c[0], c[1], c[2]);
+    auto it = best.find(key);
+    if (it == best.end() || r2 < it->second.first)
+    {
+      best[key] = { r2, id };
+    }
+  }
+  ASSERT_EQ(ob->GetNumberOfSamples(), static_cast<vtkIdType>(best.size()));
+  vtkDataArray* value = ob->GetPointData()->GetArray("Value");
+  for (vtkIdType i = 0; i < ob->GetNumberOfSamples(); ++i)
+  {
+    int p[3];
+    ob->GetSampleGridPoint(i, p);
+    const auto key = std::make_tuple(p[0], p[1], p[2]);
+    ASSERT_EQ(static_cast<int>(value->GetTuple1(i)), best[key].second);
+  }
+}
+
+TEST(OBuffer, TwoDimensionalOffsetImage)
+{
+  const auto samples = RandomSamples(2000, 0.0, 30.0, 4);
+  vtkNew<vtkOBuffer> ob;
+  Build(ob, samples, 4, vtkOBufferBuilder::KEEP_ALL, 121, 0.25, 2);
+  EXPECT_EQ(ob->GetDimension(), 2);
+  EXPECT_EQ(ob->GetOffsetsArray()->GetNumberOfComponents(), 2);
+  EXPECT_EQ(ob->GetDimensions()[2], 1);
+  EXPECT_EQ(ob->GetBrickEdge(), 64);
+  vtkDataArray* value = ob->GetPointData()->GetArray("Value");
+  for (vtkIdType i = 0; i < ob->GetNumberOfSamples(); ++i)
+  {
+    const Sample& s = samples[static_cast<size_t>(value->GetTuple1(i))];
+    double x[3];
+    ob->GetSamplePosition(i, x);
+    // The paper's 1-byte 2D case: within sqrt(2)/32 of a pixel.
+    ASSERT_LE(std::hypot(x[0] - s.X[0], x[1] - s.X[1]) / 0.25, std::sqrt(2.0) / 32 + 1e-12);
+    ASSERT_EQ(x[2], 0.0);
+  }
+}
+
+TEST(OBuffer, FloatOffsets)
+{
+  const auto samples = RandomSamples(1000, 0.0, 9.0, 5);
+  vtkNew<vtkOBuffer> ob;
+  Build(ob, samples, 0, vtkOBufferBuilder::KEEP_ALL);
+  EXPECT_EQ(ob->GetOffsetsArray()->GetDataType(), VTK_FLOAT);
+  vtkDataArray* value = ob->GetPointData()->GetArray("Value");
+  for (vtkIdType i = 0; i < ob->GetNumberOfSamples(); ++i)
+  {
+    const Sample& s = samples[static_cast<size_t>(value->GetTuple1(i))];
+    double x[3];
+    ob->GetSamplePosition(i, x);
+    ASSERT_LE(std::sqrt(vtkMath::Distance2BetweenPoints(x, s.X)), 1e-7 * 0.25);
+  }
+}
+
+TEST(OBuffer, BuilderDropsOutsideAndDeletedSamples)
+{
+  vtkNew<vtkOBufferBuilder> builder;
+  const double origin[3] = { 0, 0, 0 };
+  const double h[3] = { 1, 1, 1 };
+  const int d[3] = { 4, 4, 4 };
+  ASSERT_TRUE(builder->SetGrid(origin, h, d, 3, 8));
+  const double in[3] = { 1, 1, 1 };
+  const double out[3] = { 10, 1, 1 };
+  const double nan[3] = { NAN, 1, 1 };
+  EXPECT_EQ(builder->InsertNextSample(in), 0);
+  EXPECT_EQ(builder->InsertNextSample(out), -1);
+  EXPECT_EQ(builder->InsertNextSample(nan), -1);
+  EXPECT_EQ(builder->InsertNextSample(in), 1);
+  const int ijk[3] = { 3, 3, 3 };
+  const double offset[3] = { 0.25, -0.25, 0.0 };
+  EXPECT_EQ(builder->InsertNextSample(ijk, offset), 2);
+  const int bad[3] = { 4, 0, 0 };
+  EXPECT_EQ(builder->InsertNextSample(bad, offset), -1);
+  builder->DeleteSample(1);
+  vtkNew<vtkOBuffer> ob;
+  ASSERT_TRUE(builder->Finalize(ob));
+  EXPECT_EQ(ob->GetNumberOfSamples(), 2);
+  double x[3];
+  ob->GetSamplePosition(1, x);
+  EXPECT_NEAR(x[0], 3.25, 0.5 / 256 + 1e-12);
+  EXPECT_NEAR(x[1], 2.75, 0.5 / 256 + 1e-12);
+
+  // Attributes that do not match the samples are an error, not a silent truncation.
+  ASSERT_TRUE(builder->SetGrid(origin, h, d, 3, 8));
+  builder->InsertNextSample(in);
+  vtkNew<vtkFloatArray> wrong;
+  wrong->SetName("wrong");
+  wrong->SetNumberOfTuples(5);
+  builder->GetSampleData()->AddArray(wrong);
+  EXPECT_FALSE(builder->Finalize(ob));
+  EXPECT_EQ(ob->GetNumberOfSamples(), 0);
+
+  const double zero[3] = { 0, 1, 1 };
+  EXPECT_FALSE(builder->SetGrid(origin, zero, d, 3, 8));
+  EXPECT_FALSE(builder->SetGrid(origin, h, d, 3, 17));
+}
+
+TEST(OBuffer, ShallowAndDeepCopies)
+{
+  const auto samples = RandomSamples(2000, 0.0, 9.0, 6);
+  vtkNew<vtkOBuffer> ob;
+  Build(ob, samples, 12, vtkOBufferBuilder::KEEP_ALL);
+
+  vtkNew<vtkOBuffer> shallow;
+  shallow->ShallowCopy(ob);
+  EXPECT_EQ(shallow->GetOffsetsArray(), ob->GetOffsetsArray()); // shared
+  EXPECT_EQ(shallow->GetBitsPerAxis(), 12);
+
+  vtkNew<vtkOBuffer> deep;
+  deep->DeepCopy(ob);
+  EXPECT_NE(deep->GetOffsetsArray(), ob->GetOffsetsArray());
+  EXPECT_TRUE(vtkOBuffer::HasOBufferStructure(deep));
+  auto* positions = vtkOBufferPositionArray::SafeDownCast(deep->GetPoints()->GetData());
+  ASSERT_NE(positions, nullptr);
+  EXPECT_TRUE(positions->IsDecoding()); // a deep copy does not materialize positions
+  for (vtkIdType i = 0; i < ob->GetNumberOfSamples(); ++i)
+  {
+    double a[3], b[3];
+    ob->GetSamplePosition(i, a);
+    deep->GetSamplePosition(i, b);
+    ASSERT_EQ(a[0], b[0]);
+    ASSERT_EQ(a[1], b[1]);
+    ASSERT_EQ(a[2], b[2]);
+  }
+  // Changing the original does not change the deep copy.
+  ob->GetPointData()->GetArray("Value")->SetTuple1(0, -1.0);
+  EXPECT_NE(deep->GetPointData()->GetArray("Value")->GetTuple1(0), -1.0);
+  EXPECT_EQ(shallow->GetPointData()->GetArray("Value")->GetTuple1(0), -1.0);
+}
+
+// What ParaView does: ShallowCopy into a plain vtkPolyData, then O-buffer-aware code adopts it.
+TEST(OBuffer, SurvivesAPlainPolyDataAndIsAdopted)
+{
+  const auto samples = RandomSamples(1500, 0.0, 9.0, 7);
+  vtkNew<vtkOBuffer> ob;
+  Build(ob, samples, 8, vtkOBufferBuilder::KEEP_ALL);
+  vtkNew<vtkPolyData> plain;
+  plain->ShallowCopy(ob);
+  EXPECT_EQ(plain->GetNumberOfPoints(), ob->GetNumberOfSamples());
+  std::string why;
+  EXPECT_TRUE(vtkOBuffer::HasOBufferStructure(plain, &why)) << why;
+  vtkNew<vtkOBuffer> adopted;
+  ASSERT_TRUE(adopted->Adopt(plain, &why)) << why;
+  EXPECT_EQ(adopted->GetNumberOfBricks(), ob->GetNumberOfBricks());
+  double b1[6], b2[6];
+  ob->GetBounds(b1);
+  plain->GetBounds(b2);
+  for (int i = 0; i < 6; ++i)
+  {
+    EXPECT_EQ(b1[i], b2[i]);
+  }
+  // A deep copy into a plain vtkPolyData materializes positions the VTK way.
+  vtkNew<vtkPolyData> plainDeep;
+  plainDeep->DeepCopy(ob);
+  double x[3], y[3];
+  ob->GetPoint(17, x);
+  plainDeep->GetPoint(17, y);
+  EXPECT_NEAR(x[0], y[0], 1e-6);
+
+  // Broken structures are refused with a reason, and the adopter ends empty.
+  vtkNew<vtkPolyData> broken;
+  broken->ShallowCopy(ob);
+  broken->GetFieldData()->RemoveArray(vtkOBuffer::SpacingArrayName());
+  EXPECT_FALSE(vtkOBuffer::HasOBufferStructure(broken, &why));
+  EXPECT_NE(why.find("missing"), std::string::npos);
+  EXPECT_FALSE(adopted->Adopt(broken, &why));
+  EXPECT_EQ(adopted->GetNumberOfSamples(), 0);
+
+  vtkNew<vtkOBuffer> copy;
+  copy->DeepCopy(ob);
+  copy->GetLocalIndexArray()->SetValue(0, 4095);
+  copy->GetLocalIndexArray()->SetValue(1, 0); // unsorted inside the first brick
+  EXPECT_FALSE(vtkOBuffer::HasOBufferStructure(copy, &why));
+}
+
+// Raw-pointer and write access turn the position array into a plain double array.
+TEST(OBuffer, PositionArrayMaterializesOnRawAccess)
+{
+  const auto samples = RandomSamples(500, 0.0, 9.0, 8);
+  vtkNew<vtkOBuffer> ob;
+  Build(ob, samples, 8, vtkOBufferBuilder::KEEP_ALL);
+  auto* positions = vtkOBufferPositionArray::SafeDownCast(ob->GetPoints()->GetData());
+  ASSERT_TRUE(positions->IsDecoding());
+  EXPECT_LE(positions->GetActualMemorySize(), 1u);
+  double before[3];
+  positions->GetTypedTuple(42, before);
+  auto* raw = static_cast<double*>(positions->GetVoidPointer(0));
+  EXPECT_FALSE(positions->IsDecoding());
+  EXPECT_EQ(raw[3 * 42], before[0]);
+  EXPECT_EQ(raw[3 * 42 + 2], before[2]);
+  EXPECT_GE(positions->GetActualMemorySize(), 500u * 24 / 1024);
+  positions->SetTypedComponent(42, 0, 123.0);
+  EXPECT_EQ(positions->GetTypedComponent(42, 0), 123.0);
+}
+
+// Memory follows samples, never cells: 1M samples on a sphere in a 1024^3 grid (10^9 cells)
+// cost at most 16 bytes a sample beyond the attribute arrays, and the same in a 64^3 grid.
+TEST(OBuffer, MemoryFollowsSamplesNotCells)
+{
+  auto bytesPerSample = [](int dims, int bits) {
+    vtkNew<vtkOBufferBuilder> builder;
+    const double origin[3] = { 0, 0, 0 };
+    const double h = 1.0 / dims;
+    const double spacing[3] = { h, h, h };
+    const int d[3] = { dims, dims, dims };
+    builder->SetGrid(origin, spacing, d, 3, bits);
+    const vtkIdType n = 1000000;
+    builder->SetNumberOfSamples(n);
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      // A Fibonacci sphere of radius 0.45 about the grid's centre.
+      const double z = 1.0 - 2.0 * (i + 0.5) / n;
+      const double r = std::sqrt(1.0 - z * z);
+      const double phi = i * 2.399963229728653;
+      const double x[3] = { 0.5 + 0.45 * r * std::cos(phi), 0.5 + 0.45 * r * std::sin(phi),
+        0.5 + 0.45 * z };
+      builder->SetSample(i, x);
+    }
+    builder->SetCellRule(vtkOBufferBuilder::KEEP_ALL);
+    vtkNew<vtkOBuffer> ob;
+    builder->Finalize(ob);
+    EXPECT_EQ(ob->GetNumberOfSamples(), n);
+    const double kib = static_cast<double>(ob->GetActualMemorySize());
+    return kib * 1024.0 / static_cast<double>(n);
+  };
+  for (int bits : { 8, 16 })
+  {
+    const double fine = bytesPerSample(1024, bits);
+    const double coarse = bytesPerSample(64, bits);
+    EXPECT_LE(fine, 16.0) << bits << " bits";
+    // The grid's size shows only through the brick table (one entry per non-empty brick).
+    EXPECT_LE(fine - coarse, 2.0) << bits << " bits";
+  }
+}
