@@ -15,6 +15,8 @@ function (obuffer_add_gtest name)
   cmake_parse_arguments(arg "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
   add_executable(${name} ${arg_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${arg_LIBRARIES})
+  # Object factories (OpenGL render windows, ...) of the VTK modules the test links.
+  vtk_module_autoinit(TARGETS ${name} MODULES ${arg_LIBRARIES})
   target_compile_definitions(${name} PRIVATE
     "OBUFFER_DATA_DIR=\"${OBUFFER_DATA_DIR}\""
     "OBUFFER_BASELINE_DIR=\"${OBUFFER_BASELINE_DIR}\""

@@ -9,3 +9,9 @@ obuffer_add_gtest(TestOBuffer
 obuffer_add_gtest(TestPointsToOBuffer
   SOURCES TestPointsToOBuffer.cxx
   LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::IOPLY VTK::CommonMath)
+
+obuffer_add_gtest(TestRenderBunnyScan
+  SOURCES TestRenderBunnyScan.cxx
+  LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::IOPLY VTK::RenderingCore VTK::RenderingOpenGL2
+    VTK::TestingRendering VTK::InteractionStyle
+  LABELS render)

@@ -1,0 +1,3 @@
+// placeholder
+#include <gtest/gtest.h>
+TEST(OBufferFiles, Placeholder) { EXPECT_TRUE(true); }
