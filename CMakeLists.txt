@@ -43,6 +43,8 @@ if (OBUFFER_BUILD_PARAVIEW_PLUGIN)
   paraview_plugin_build(
     PLUGINS ${obuffer_plugins}
     AUTOLOAD ${obuffer_plugins}
+    TARGET obuffer_paraview_plugins
+    PLUGINS_FILE_NAME "obuffer.paraview.plugins.xml"
     INSTALL_EXPORT OBufferParaViewPlugin
     CMAKE_DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/obuffer-paraview"
     LIBRARY_SUBDIRECTORY "paraview-plugins")
