@@ -194,7 +194,10 @@ inline void Shuffle(const unsigned char* in, std::uint64_t size, unsigned elemen
       out[b * n + i] = in[i * elementSize + b];
     }
   }
-  std::memcpy(out.data() + n * elementSize, in + n * elementSize, size - n * elementSize);
+  if (size > n * elementSize) // never memcpy from a null pointer (size 0: empty vectors)
+  {
+    std::memcpy(out.data() + n * elementSize, in + n * elementSize, size - n * elementSize);
+  }
 }
 
 inline void Unshuffle(const unsigned char* in, std::uint64_t size, unsigned elementSize,
@@ -209,7 +212,10 @@ inline void Unshuffle(const unsigned char* in, std::uint64_t size, unsigned elem
       out[i * elementSize + b] = in[b * n + i];
     }
   }
-  std::memcpy(out.data() + n * elementSize, in + n * elementSize, size - n * elementSize);
+  if (size > n * elementSize) // never memcpy from a null pointer (size 0: empty vectors)
+  {
+    std::memcpy(out.data() + n * elementSize, in + n * elementSize, size - n * elementSize);
+  }
 }
 
 /// a * b, or false when it overflows 2^63.

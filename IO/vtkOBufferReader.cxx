@@ -16,6 +16,7 @@
 #include "vtkUnsignedShortArray.h"
 #include "vtk_zlib.h"
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <set>
@@ -165,6 +166,17 @@ bool IsReadableType(int type)
   }
 }
 
+/// The bits after the last value of a packed section must be zero, so that a file has one
+/// encoding of its values and reading then writing it gives the same bytes.
+void CheckPadding(const std::vector<unsigned char>& payload, std::uint64_t bits, const char* name)
+{
+  const unsigned used = static_cast<unsigned>(bits % 8);
+  if (used != 0 && !payload.empty() && (payload.back() >> used) != 0)
+  {
+    Fail(std::string("section ") + name + " has bits set after its last value");
+  }
+}
+
 std::uint64_t Checked(std::uint64_t a, std::uint64_t b)
 {
   std::uint64_t r = 0;
@@ -217,6 +229,18 @@ void Parse(Input& in, vtkOBuffer* output)
   if (const char* bad = grid.Validate(); *bad)
   {
     Fail(std::string("the header's base grid is invalid: ") + bad);
+  }
+  for (int a = 0; a < grid.Dimension; ++a)
+  {
+    // Finite origin and spacing can still put the far side of the grid's box beyond the
+    // largest double, and every sample position there would be infinite.
+    const double lo = grid.Origin[a] - 0.5 * grid.Spacing[a];
+    const double hi =
+      grid.Origin[a] + (static_cast<double>(grid.Dimensions[a]) - 0.5) * grid.Spacing[a];
+    if (!std::isfinite(lo) || !std::isfinite(hi))
+    {
+      Fail("the header's base grid is invalid: its box does not fit in doubles");
+    }
   }
   const std::uint64_t n = fmt::GetU64(header + 96);
   const std::uint64_t nb = fmt::GetU64(header + 104);
@@ -276,6 +300,7 @@ void Parse(Input& in, vtkOBuffer* output)
     {
       l[i] = static_cast<unsigned short>(bits.Get(obuffer::LocalIndexBits));
     }
+    CheckPadding(payload, n * obuffer::LocalIndexBits, "LOCI");
   }
 
   // Offsets.
@@ -296,6 +321,7 @@ void Parse(Input& in, vtkOBuffer* output)
   else
   {
     ReadSection(in, "OFFS", fmt::PackedSize(values, grid.BitsPerAxis), false, payload);
+    CheckPadding(payload, values * static_cast<std::uint64_t>(grid.BitsPerAxis), "OFFS");
     fmt::BitReader bits(payload.data(), payload.size());
     if (grid.BitsPerAxis <= 8)
     {

@@ -32,6 +32,7 @@
 #include "vtkObject.h"
 #include "vtkPointData.h"
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -95,6 +96,30 @@ void CheckGoodRead(vtkOBuffer* output)
     if (pd->GetAbstractArray(i)->GetNumberOfTuples() != output->GetNumberOfSamples())
     {
       Violated("an attribute does not have one tuple per sample");
+    }
+  }
+  // Positions decode to finite points, and the cell lookup finds every sample in its cell.
+  const vtkIdType n = output->GetNumberOfSamples();
+  if (n > 0)
+  {
+    double bounds[6];
+    output->GetBounds(bounds);
+    for (double b : bounds)
+    {
+      if (!std::isfinite(b))
+      {
+        Violated("a sample position is not finite");
+      }
+    }
+  }
+  for (vtkIdType i = 0; i < n; i += 1 + n / 64)
+  {
+    int ijk[3];
+    vtkIdType range[2];
+    output->GetSampleGridPoint(i, ijk);
+    if (!output->FindCellSamples(ijk, range) || i < range[0] || i >= range[1])
+    {
+      Violated("FindCellSamples misses a sample in its own cell");
     }
   }
   // What the reader accepted, the writer writes, and reading that back gives the same arrays.

@@ -9,6 +9,9 @@
  * MakeOBufferSeeds --apply-fixup <in> <out>: write what the fuzzer's reader saw for input <in>
  * (the CRCs recomputed when it carries the fixup flag), so that a crasher found in fixup mode
  * can be committed to Testing/Data/Corrupt/ as the file the reader must refuse.
+ *
+ * MakeOBufferSeeds --read <file>...: what the reader makes of each file as the fuzzer gives it
+ * (fixup applied): "refused: <reason>" or "accepted: <samples> samples", for triage.
  */
 #include "OBufferFileEditing.h"
 #include "OBufferFileTestData.h"
@@ -52,6 +55,27 @@ int main(int argc, char* argv[])
     }
     std::printf("%s: %s\n", argv[2], fixed ? "fixup applied" : "plain input, copied");
     return Save(argv[3], bytes) ? 0 : 1;
+  }
+  if (argc >= 3 && std::strcmp(argv[1], "--read") == 0)
+  {
+    for (int i = 2; i < argc; ++i)
+    {
+      std::ifstream in(argv[i], std::ios::binary);
+      std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const bool fixed = obuffer_test::ApplyFuzzFixup(bytes);
+      vtkObject::GlobalWarningDisplayOff();
+      const obuffer_test::ReadResult read = obuffer_test::ReadFromString(bytes);
+      if (read.LastError.empty())
+      {
+        std::printf("%s%s: accepted: %lld samples\n", argv[i], fixed ? " (fixup)" : "",
+          static_cast<long long>(read.Output->GetNumberOfSamples()));
+      }
+      else
+      {
+        std::printf("%s%s: refused: %s\n", argv[i], fixed ? " (fixup)" : "", read.LastError.c_str());
+      }
+    }
+    return 0;
   }
   if (argc != 2)
   {
