@@ -21,6 +21,8 @@
     point array of 2 or 3 components (OBufferOffsets has one component per grid dimension);
     the filter itself then checks the whole structure (vtkOBuffer::HasOBufferStructure) and
     refuses other inputs with an error naming what is missing.
+  - Inputs are single data sets (composite_data_supported="0"): the filters are not
+    composite-aware yet (a multiblock input would need one O-buffer per block).
   - Help text for every property: <Documentation>, as ParaView shows it in tooltips and help.
 -->
 <ServerManagerConfiguration>
@@ -93,7 +95,7 @@
           <Group name="sources" />
           <Group name="filters" />
         </ProxyGroupDomain>
-        <DataTypeDomain name="input_type">
+        <DataTypeDomain name="input_type" composite_data_supported="0">
           <DataType value="vtkPolyData" />
         </DataTypeDomain>
         <Documentation>
@@ -234,7 +236,7 @@
           <Group name="sources" />
           <Group name="filters" />
         </ProxyGroupDomain>
-        <DataTypeDomain name="input_type">
+        <DataTypeDomain name="input_type" composite_data_supported="0">
           <DataType value="vtkPolyData" />
         </DataTypeDomain>
         <!-- Stands for "has the point array OBufferOffsets" (see the note at the top). -->
@@ -311,7 +313,7 @@
 
       <InputProperty name="Input"
                      command="SetInputConnection">
-        <DataTypeDomain name="input_type">
+        <DataTypeDomain name="input_type" composite_data_supported="0">
           <DataType value="vtkPolyData" />
         </DataTypeDomain>
         <!-- Stands for "has the point array OBufferOffsets" (see the note at the top). -->
