@@ -2,6 +2,11 @@
 #include "vtkPolyDataToOBuffer.h"
 
 #include "OBufferGrid.h"
+#include "OBufferMeshSampler.h"
+#include "vtkCellArray.h"
+#include "vtkCellData.h"
+#include "vtkFloatArray.h"
+#include "vtkMath.h"
 #include "vtkDataArrayRange.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
@@ -65,13 +70,8 @@ int vtkPolyDataToOBuffer::RequestData(
     vtkErrorMacro("The input has no points: there is nothing to convert.");
     return 0;
   }
-  if (input->GetNumberOfPolys() > 0 || input->GetNumberOfStrips() > 0)
-  {
-    vtkErrorMacro("The input has polygons: surface conversion is not available in this build; "
-                  "convert its points as a point cloud (vtkVertexGlyphFilter) instead.");
-    return 0;
-  }
-  if (this->Mode == ADAPTIVE)
+  const bool surface = input->GetNumberOfPolys() > 0 || input->GetNumberOfStrips() > 0;
+  if (this->Mode == ADAPTIVE && !surface)
   {
     vtkErrorMacro("Adaptive mode refines cells against a surface; a point cloud has none. "
                   "Use uniform or nonuniform mode.");
@@ -83,8 +83,25 @@ int vtkPolyDataToOBuffer::RequestData(
     vtkErrorMacro("Input point " << bad << " has a NaN or infinite coordinate.");
     return 0;
   }
+  obuffer::Grid grid;
+  if (!this->FitBaseGrid(points, grid))
+  {
+    return 0;
+  }
   this->UpdateProgress(0.1);
+  const bool ok = surface ? this->ConvertSurface(input, grid, output)
+                          : this->ConvertPoints(input, grid, output);
+  if (!ok)
+  {
+    output->Initialize();
+    return 0;
+  }
+  this->UpdateProgress(1.0);
+  return 1;
+}
 
+bool vtkPolyDataToOBuffer::FitBaseGrid(vtkPoints* points, obuffer::Grid& grid)
+{
   int invertedAxes = 0;
   for (int a = 0; a < 3; ++a)
   {
@@ -95,7 +112,7 @@ int vtkPolyDataToOBuffer::RequestData(
     vtkErrorMacro("Bounds are inverted on " << invertedAxes
                                             << " axis(es): each minimum must not exceed its "
                                                "maximum (leave all three inverted for 'unset').");
-    return 0;
+    return false;
   }
   const bool explicitBounds = invertedAxes == 0;
   const bool spacingUnset = this->Spacing[0] == 0.0 && this->Spacing[1] == 0.0 &&
@@ -106,7 +123,7 @@ int vtkPolyDataToOBuffer::RequestData(
     {
       vtkErrorMacro("Spacing must be positive and finite on every axis, or (0, 0, 0) to fit "
                     "the grid from Resolution.");
-      return 0;
+      return false;
     }
   }
   double bounds[6];
@@ -118,17 +135,22 @@ int vtkPolyDataToOBuffer::RequestData(
   {
     points->GetBounds(bounds);
   }
-  obuffer::Grid grid;
-  if (const char* why =
-        obuffer::FitGrid(bounds, this->Resolution, spacingUnset ? nullptr : this->Spacing, 3,
-          this->BitsPerAxis, grid);
+  if (const char* why = obuffer::FitGrid(bounds, this->Resolution,
+        spacingUnset ? nullptr : this->Spacing, 3, this->BitsPerAxis, grid);
       *why)
   {
     vtkErrorMacro("Cannot fit a base grid to " << (explicitBounds ? "Bounds" : "the input")
                                                << ": " << why << ".");
-    return 0;
+    return false;
   }
+  return true;
+}
 
+bool vtkPolyDataToOBuffer::ConvertPoints(
+  vtkPolyData* input, const obuffer::Grid& grid, vtkOBuffer* output)
+{
+  vtkPoints* points = input->GetPoints();
+  const vtkIdType n = points->GetNumberOfPoints();
   vtkNew<vtkOBufferBuilder> builder;
   builder->SetGrid(grid);
   builder->SetCellRule(
@@ -152,15 +174,226 @@ int vtkPolyDataToOBuffer::RequestData(
                     << " points lie outside the base grid and were dropped.");
   }
   this->UpdateProgress(0.5);
-
   builder->GetSampleData()->ShallowCopy(input->GetPointData());
   if (!builder->Finalize(output))
   {
     vtkErrorMacro("Could not build the O-buffer.");
-    return 0;
+    return false;
   }
-  this->UpdateProgress(1.0);
-  return 1;
+  return true;
+}
+
+bool vtkPolyDataToOBuffer::ConvertSurface(
+  vtkPolyData* input, const obuffer::Grid& grid, vtkOBuffer* output)
+{
+  // Triangles on the fly: polygons as fans (quads split on the shorter diagonal), strips with
+  // alternating winding. Each triangle remembers its cell, for cell-data attributes.
+  std::vector<std::int64_t> triangles;
+  std::vector<vtkIdType> sourceCell;
+  vtkPoints* points = input->GetPoints();
+  const vtkIdType numberOfVerts = input->GetNumberOfVerts() + input->GetNumberOfLines();
+  vtkIdType cellId = numberOfVerts;
+  auto add = [&](vtkIdType a, vtkIdType b, vtkIdType c, vtkIdType cell) {
+    triangles.push_back(a);
+    triangles.push_back(b);
+    triangles.push_back(c);
+    sourceCell.push_back(cell);
+  };
+  vtkIdType npts;
+  const vtkIdType* pts;
+  vtkCellArray* polys = input->GetPolys();
+  for (polys->InitTraversal(); polys->GetNextCell(npts, pts); ++cellId)
+  {
+    if (npts == 4)
+    {
+      double p[4][3];
+      for (int k = 0; k < 4; ++k)
+      {
+        points->GetPoint(pts[k], p[k]);
+      }
+      if (vtkMath::Distance2BetweenPoints(p[0], p[2]) <= vtkMath::Distance2BetweenPoints(p[1], p[3]))
+      {
+        add(pts[0], pts[1], pts[2], cellId);
+        add(pts[0], pts[2], pts[3], cellId);
+      }
+      else
+      {
+        add(pts[0], pts[1], pts[3], cellId);
+        add(pts[1], pts[2], pts[3], cellId);
+      }
+      continue;
+    }
+    for (vtkIdType k = 1; k + 1 < npts; ++k)
+    {
+      add(pts[0], pts[k], pts[k + 1], cellId);
+    }
+  }
+  vtkCellArray* strips = input->GetStrips();
+  for (strips->InitTraversal(); strips->GetNextCell(npts, pts); ++cellId)
+  {
+    for (vtkIdType k = 0; k + 2 < npts; ++k)
+    {
+      if (k % 2 == 0)
+      {
+        add(pts[k], pts[k + 1], pts[k + 2], cellId);
+      }
+      else
+      {
+        add(pts[k + 1], pts[k], pts[k + 2], cellId);
+      }
+    }
+  }
+  const vtkIdType np = points->GetNumberOfPoints();
+  for (std::int64_t id : triangles)
+  {
+    if (id < 0 || id >= np)
+    {
+      vtkErrorMacro("A cell refers to point " << id << ", but the input has " << np << ".");
+      return false;
+    }
+  }
+  std::vector<double> xyz(static_cast<size_t>(3 * np));
+  vtkSMPTools::For(0, np, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType i = begin; i < end; ++i)
+    {
+      points->GetPoint(i, xyz.data() + 3 * i);
+    }
+  });
+
+  obuffer::MeshSamplerInput mesh;
+  mesh.Points = xyz.data();
+  mesh.NumberOfPoints = np;
+  mesh.Triangles = triangles.data();
+  mesh.NumberOfTriangles = static_cast<std::int64_t>(sourceCell.size());
+  obuffer::MeshSamplerOptions options;
+  options.BaseGrid = grid;
+  options.Mode = this->Mode;
+  options.MaximumError = this->MaximumError;
+  options.MaximumLevel = this->MaximumLevel;
+  std::vector<obuffer::MeshSample> samples;
+  const std::string why = obuffer::SampleMesh(mesh, options, samples, nullptr,
+    [](void* self, double value) {
+      static_cast<vtkPolyDataToOBuffer*>(self)->UpdateProgress(0.1 + 0.8 * value);
+    },
+    this);
+  if (!why.empty())
+  {
+    vtkErrorMacro("Cannot convert the surface: " << why << ".");
+    return false;
+  }
+  if (samples.empty())
+  {
+    vtkErrorMacro("The surface has no area inside the base grid: every triangle is degenerate "
+                  "or outside the grid.");
+    return false;
+  }
+
+  const vtkIdType m = static_cast<vtkIdType>(samples.size());
+  vtkNew<vtkOBufferBuilder> builder;
+  builder->SetGrid(grid);
+  builder->SetCellRule(vtkOBufferBuilder::KEEP_ALL);
+  builder->SetNumberOfSamples(m);
+  vtkNew<vtkFloatArray> normals;
+  normals->SetName("Normals");
+  normals->SetNumberOfComponents(3);
+  normals->SetNumberOfTuples(m);
+  vtkNew<vtkFloatArray> errors;
+  errors->SetName("SplatError");
+  errors->SetNumberOfTuples(m);
+  vtkSMPTools::For(0, m, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType i = begin; i < end; ++i)
+    {
+      const obuffer::MeshSample& s = samples[static_cast<size_t>(i)];
+      builder->SetSample(i, s.GridPoint, s.Offset);
+      normals->SetTypedTuple(i, s.Normal);
+      errors->SetValue(i, s.Error);
+    }
+  });
+  vtkPointData* sampleData = builder->GetSampleData();
+  sampleData->AddArray(normals);
+  sampleData->SetActiveNormals("Normals");
+  if (this->Mode != UNIFORM)
+  {
+    sampleData->AddArray(errors);
+  }
+  this->InterpolateAttributes(input, samples, triangles, sourceCell, sampleData);
+  this->UpdateProgress(0.95);
+  if (!builder->Finalize(output))
+  {
+    vtkErrorMacro("Could not build the O-buffer.");
+    return false;
+  }
+  return true;
+}
+
+void vtkPolyDataToOBuffer::InterpolateAttributes(vtkPolyData* input,
+  const std::vector<obuffer::MeshSample>& samples, const std::vector<std::int64_t>& triangles,
+  const std::vector<vtkIdType>& sourceCell, vtkPointData* sampleData)
+{
+  const vtkIdType m = static_cast<vtkIdType>(samples.size());
+  vtkPointData* pd = input->GetPointData();
+  vtkDataArray* inputNormals = pd->GetNormals();
+  // Point arrays: barycentric interpolation on the sample's triangle (integers rounded).
+  for (int i = 0; i < pd->GetNumberOfArrays(); ++i)
+  {
+    vtkDataArray* in = pd->GetArray(i);
+    if (!in || in == inputNormals || !in->GetName() || sampleData->HasArray(in->GetName()))
+    {
+      continue; // the samples' normals come from the triangles themselves
+    }
+    vtkSmartPointer<vtkDataArray> out = vtk::TakeSmartPointer(in->NewInstance());
+    out->SetName(in->GetName());
+    const int nc = in->GetNumberOfComponents();
+    out->SetNumberOfComponents(nc);
+    out->SetNumberOfTuples(m);
+    const bool integral = in->GetDataType() != VTK_FLOAT && in->GetDataType() != VTK_DOUBLE;
+    vtkSMPTools::For(0, m, [&](vtkIdType begin, vtkIdType end) {
+      for (vtkIdType s = begin; s < end; ++s)
+      {
+        const obuffer::MeshSample& sample = samples[static_cast<size_t>(s)];
+        const std::int64_t* tri = triangles.data() + 3 * sample.Triangle;
+        for (int c = 0; c < nc; ++c)
+        {
+          double v = 0.0;
+          for (int k = 0; k < 3; ++k)
+          {
+            v += sample.Weights[k] * in->GetComponent(tri[k], c);
+          }
+          out->SetComponent(s, c, integral ? std::round(v) : v);
+        }
+      }
+    });
+    sampleData->AddArray(out);
+    for (int t = 0; t < vtkDataSetAttributes::NUM_ATTRIBUTES; ++t)
+    {
+      if (pd->GetAbstractAttribute(t) == in && t != vtkDataSetAttributes::NORMALS)
+      {
+        sampleData->SetActiveAttribute(in->GetName(), t);
+      }
+    }
+  }
+  // Cell arrays: the value of the cell the sample's triangle came from.
+  vtkCellData* cd = input->GetCellData();
+  for (int i = 0; i < cd->GetNumberOfArrays(); ++i)
+  {
+    vtkDataArray* in = cd->GetArray(i);
+    if (!in || !in->GetName() || sampleData->HasArray(in->GetName()) ||
+      in->GetNumberOfTuples() < input->GetNumberOfCells())
+    {
+      continue;
+    }
+    vtkSmartPointer<vtkDataArray> out = vtk::TakeSmartPointer(in->NewInstance());
+    out->SetName(in->GetName());
+    out->SetNumberOfComponents(in->GetNumberOfComponents());
+    out->SetNumberOfTuples(m);
+    vtkSMPTools::For(0, m, [&](vtkIdType begin, vtkIdType end) {
+      for (vtkIdType s = begin; s < end; ++s)
+      {
+        out->SetTuple(s, sourceCell[static_cast<size_t>(samples[static_cast<size_t>(s)].Triangle)], in);
+      }
+    });
+    sampleData->AddArray(out);
+  }
 }
 
 void vtkPolyDataToOBuffer::PrintSelf(ostream& os, vtkIndent indent)
@@ -175,4 +408,5 @@ void vtkPolyDataToOBuffer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BitsPerAxis: " << this->BitsPerAxis << "\n";
   os << indent << "Mode: " << this->Mode << "\n";
   os << indent << "MaximumError: " << this->MaximumError << "\n";
+  os << indent << "MaximumLevel: " << this->MaximumLevel << "\n";
 }

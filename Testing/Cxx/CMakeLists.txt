@@ -15,3 +15,8 @@ obuffer_add_gtest(TestRenderBunnyScan
   LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::IOPLY VTK::RenderingCore VTK::RenderingOpenGL2
     VTK::TestingRendering VTK::InteractionStyle
   LABELS render)
+
+obuffer_add_gtest(TestMeshToOBuffer
+  SOURCES TestMeshToOBuffer.cxx
+  LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::CommonMath VTK::CommonTransforms
+    VTK::FiltersCore VTK::FiltersGeneral VTK::FiltersSources)

@@ -1,0 +1,495 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @file   OBufferGeometry.h
+ * @brief  Small exact geometry kernels of the mesh conversion, in grid coordinates.
+ *
+ * Written by hand because they run a few million times per conversion and VTK has no
+ * equivalent that is both exact and cheap enough: a triangle-box overlap test (separating axes,
+ * Akenine-Moller 2001), clipping a triangle to a box with half-open faces (so that a surface
+ * lying exactly on a face between two cells belongs to one of them, as grid points do in
+ * OBufferGrid.h), closest points with barycentric coordinates (Ericson, Real-Time Collision
+ * Detection, 5.1.5), and a closed-form eigen-decomposition of symmetric 3x3 matrices (vtkMath's
+ * Jacobi iteration is exact too but ten times slower, which shows at a million cells).
+ */
+#ifndef OBufferGeometry_h
+#define OBufferGeometry_h
+
+#include <algorithm>
+#include <cmath>
+
+namespace obuffer
+{
+namespace geometry
+{
+/// A point or vector. Not initialized by default: polygons hold arrays of them in hot loops.
+struct Vec3
+{
+  double V[3];
+  Vec3() = default;
+  constexpr Vec3(double x, double y, double z)
+    : V{ x, y, z }
+  {
+  }
+  explicit Vec3(const double* p)
+    : V{ p[0], p[1], p[2] }
+  {
+  }
+  static constexpr Vec3 Zero() { return { 0.0, 0.0, 0.0 }; }
+  double operator[](int i) const { return V[i]; }
+  double& operator[](int i) { return V[i]; }
+  Vec3 operator+(const Vec3& o) const { return { V[0] + o.V[0], V[1] + o.V[1], V[2] + o.V[2] }; }
+  Vec3 operator-(const Vec3& o) const { return { V[0] - o.V[0], V[1] - o.V[1], V[2] - o.V[2] }; }
+  Vec3 operator*(double s) const { return { V[0] * s, V[1] * s, V[2] * s }; }
+  Vec3& operator+=(const Vec3& o)
+  {
+    V[0] += o.V[0];
+    V[1] += o.V[1];
+    V[2] += o.V[2];
+    return *this;
+  }
+};
+inline double Dot(const Vec3& a, const Vec3& b)
+{
+  return a.V[0] * b.V[0] + a.V[1] * b.V[1] + a.V[2] * b.V[2];
+}
+inline Vec3 Cross(const Vec3& a, const Vec3& b)
+{
+  return { a.V[1] * b.V[2] - a.V[2] * b.V[1], a.V[2] * b.V[0] - a.V[0] * b.V[2],
+    a.V[0] * b.V[1] - a.V[1] * b.V[0] };
+}
+inline double Norm(const Vec3& a)
+{
+  return std::sqrt(Dot(a, a));
+}
+
+/// An axis-aligned box: [Lo, Hi) on every axis (half-open: a point on Hi is outside), except
+/// where ClosedHi says the upper face belongs to the box (the grid's far faces).
+struct Box
+{
+  Vec3 Lo, Hi;
+  bool ClosedHi[3] = { false, false, false };
+  Vec3 Center() const { return (Lo + Hi) * 0.5; }
+  bool InsideUpper(double x, int axis) const
+  {
+    return this->ClosedHi[axis] ? x <= this->Hi[axis] : x < this->Hi[axis];
+  }
+  bool Contains(const Vec3& p) const
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      if (!(p[a] >= this->Lo[a]) || !this->InsideUpper(p[a], a))
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+  /// Contains, with the closed upper faces (for points produced by clipping to this box).
+  bool ContainsClosed(const Vec3& p, double tolerance) const
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      if (p[a] < Lo[a] - tolerance || p[a] > Hi[a] + tolerance)
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+};
+
+/**
+ * Separating-axis overlap test of one triangle against many closed boxes of the same size
+ * (Akenine-Moller, "Fast 3D triangle-box overlap testing", 2001): the 13 axes and the
+ * triangle's extent along them are computed once, each box then costs 13 dot products with its
+ * centre.
+ */
+class TriangleBoxTester
+{
+public:
+  TriangleBoxTester(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& half)
+  {
+    const Vec3 e[3] = { b - a, c - b, a - c };
+    int k = 0;
+    for (int j = 0; j < 3; ++j) // box face normals
+    {
+      Vec3 axis = Vec3::Zero();
+      axis[j] = 1.0;
+      this->Add(k++, axis, a, b, c, half);
+    }
+    for (int i = 0; i < 3; ++i) // unit_j x e_i
+    {
+      for (int j = 0; j < 3; ++j)
+      {
+        Vec3 axis = Vec3::Zero();
+        axis[(j + 1) % 3] = -e[i][(j + 2) % 3];
+        axis[(j + 2) % 3] = e[i][(j + 1) % 3];
+        this->Add(k++, axis, a, b, c, half);
+      }
+    }
+    this->Add(k++, Cross(e[0], e[1]), a, b, c, half); // the triangle's plane
+  }
+  bool Overlaps(const Vec3& center) const
+  {
+    for (int k = 0; k < 13; ++k)
+    {
+      const double t = Dot(this->Axis[k], center);
+      if (this->Min[k] - t > this->Radius[k] || this->Max[k] - t < -this->Radius[k])
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+
+private:
+  void Add(int k, const Vec3& axis, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& half)
+  {
+    this->Axis[k] = axis;
+    const double pa = Dot(axis, a), pb = Dot(axis, b), pc = Dot(axis, c);
+    this->Min[k] = std::min({ pa, pb, pc });
+    this->Max[k] = std::max({ pa, pb, pc });
+    this->Radius[k] = half[0] * std::fabs(axis[0]) + half[1] * std::fabs(axis[1]) +
+      half[2] * std::fabs(axis[2]);
+  }
+  Vec3 Axis[13];
+  double Min[13], Max[13], Radius[13];
+};
+
+/// Does the closed box overlap the triangle? (One-off form of TriangleBoxTester.)
+inline bool TriangleBoxOverlap(const Box& box, const Vec3& a, const Vec3& b, const Vec3& c)
+{
+  return TriangleBoxTester(a, b, c, (box.Hi - box.Lo) * 0.5).Overlaps(box.Center());
+}
+
+/// A convex polygon: a triangle clipped by six planes has at most 9 vertices.
+struct Polygon
+{
+  Vec3 V[12];
+  int N = 0;
+};
+
+/**
+ * Clip a convex polygon to the box. Lower faces are inside, upper faces outside (half-open,
+ * unless ClosedHi), so a polygon lying exactly in the plane of an upper face belongs to the
+ * next box only.
+ */
+inline void ClipPolygon(const Box& box, const Polygon& polygon, Polygon& out)
+{
+  Polygon scratch;
+  const Polygon* in = &polygon;
+  // Ping-pong between `out` and `scratch`, ending in `out`; faces the polygon does not cross
+  // cost one pass over its vertices.
+  Polygon* buffers[2] = { &scratch, &out };
+  int next = 0;
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    for (int side = 0; side < 2; ++side)
+    {
+      const double bound = side == 0 ? box.Lo[axis] : box.Hi[axis];
+      // Inside: >= the lower face, < the upper face (<= where the box says it is closed).
+      auto inside = [&](const Vec3& p) {
+        return side == 0 ? p[axis] >= bound : box.InsideUpper(p[axis], axis);
+      };
+      bool anyOutside = false;
+      for (int i = 0; i < in->N; ++i)
+      {
+        anyOutside |= !inside(in->V[i]);
+      }
+      if (!anyOutside)
+      {
+        continue;
+      }
+      Polygon& dst = *buffers[next];
+      dst.N = 0;
+      for (int i = 0; i < in->N; ++i)
+      {
+        const Vec3& p = in->V[i];
+        const Vec3& q = in->V[i + 1 == in->N ? 0 : i + 1];
+        const bool pin = inside(p);
+        const bool qin = inside(q);
+        if (pin)
+        {
+          dst.V[dst.N++] = p;
+        }
+        if (pin != qin)
+        {
+          const double t = (bound - p[axis]) / (q[axis] - p[axis]);
+          Vec3 x = p + (q - p) * t;
+          x[axis] = bound; // exact on the face
+          dst.V[dst.N++] = x;
+        }
+      }
+      in = &dst;
+      next = 1 - next;
+      if (dst.N == 0)
+      {
+        out.N = 0;
+        return;
+      }
+    }
+  }
+  if (in != &out)
+  {
+    out.N = in->N;
+    std::copy(in->V, in->V + in->N, out.V);
+  }
+}
+
+inline void ClipTriangle(const Box& box, const Vec3& a, const Vec3& b, const Vec3& c, Polygon& out)
+{
+  Polygon triangle;
+  triangle.V[0] = a;
+  triangle.V[1] = b;
+  triangle.V[2] = c;
+  triangle.N = 3;
+  if (box.Contains(a) && box.Contains(b) && box.Contains(c))
+  {
+    out.N = 3;
+    std::copy(triangle.V, triangle.V + 3, out.V);
+    return;
+  }
+  ClipPolygon(box, triangle, out);
+}
+
+/// Twice-area vector (unnormalized normal) and area-weighted centroid of a convex polygon.
+inline void PolygonMoments(const Polygon& p, Vec3& areaVector, Vec3& centroidTimesArea, double& area)
+{
+  areaVector = Vec3::Zero();
+  centroidTimesArea = Vec3::Zero();
+  area = 0.0;
+  if (p.N < 3)
+  {
+    return;
+  }
+  for (int i = 1; i + 1 < p.N; ++i)
+  {
+    const Vec3 cr = Cross(p.V[i] - p.V[0], p.V[i + 1] - p.V[0]);
+    const double ai = 0.5 * Norm(cr);
+    areaVector += cr * 0.5;
+    centroidTimesArea += (p.V[0] + p.V[i] + p.V[i + 1]) * (ai / 3.0);
+    area += ai;
+  }
+}
+
+/**
+ * Closest point on triangle abc to p, with its barycentric coordinates (u, v, w) so that
+ * closest = u a + v b + w c. Ericson, Real-Time Collision Detection, 5.1.5.
+ */
+inline Vec3 ClosestPointOnTriangle(
+  const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double bary[3])
+{
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = Dot(ab, ap), d2 = Dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0)
+  {
+    bary[0] = 1, bary[1] = 0, bary[2] = 0;
+    return a;
+  }
+  const Vec3 bp = p - b;
+  const double d3 = Dot(ab, bp), d4 = Dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3)
+  {
+    bary[0] = 0, bary[1] = 1, bary[2] = 0;
+    return b;
+  }
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0)
+  {
+    const double v = d1 / (d1 - d3);
+    bary[0] = 1 - v, bary[1] = v, bary[2] = 0;
+    return a + ab * v;
+  }
+  const Vec3 cp = p - c;
+  const double d5 = Dot(ab, cp), d6 = Dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6)
+  {
+    bary[0] = 0, bary[1] = 0, bary[2] = 1;
+    return c;
+  }
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0)
+  {
+    const double w = d2 / (d2 - d6);
+    bary[0] = 1 - w, bary[1] = 0, bary[2] = w;
+    return a + ac * w;
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+  {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    bary[0] = 0, bary[1] = 1 - w, bary[2] = w;
+    return b + (c - b) * w;
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
+  bary[0] = 1 - v - w, bary[1] = v, bary[2] = w;
+  return a + ab * v + ac * w;
+}
+
+/// Barycentric coordinates of a point in the plane of abc (least squares for points off it).
+inline void Barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double bary[3])
+{
+  const Vec3 v0 = b - a, v1 = c - a, v2 = p - a;
+  const double d00 = Dot(v0, v0), d01 = Dot(v0, v1), d11 = Dot(v1, v1);
+  const double d20 = Dot(v2, v0), d21 = Dot(v2, v1);
+  const double denom = d00 * d11 - d01 * d01;
+  if (!(std::fabs(denom) > 0))
+  {
+    bary[0] = 1, bary[1] = 0, bary[2] = 0;
+    return;
+  }
+  const double v = (d11 * d20 - d01 * d21) / denom;
+  const double w = (d00 * d21 - d01 * d20) / denom;
+  bary[0] = 1 - v - w, bary[1] = v, bary[2] = w;
+}
+
+/// Closest point on a convex planar polygon (a clipped triangle) to p.
+inline Vec3 ClosestPointOnPolygon(const Vec3& p, const Polygon& poly)
+{
+  Vec3 best = poly.V[0];
+  double bestD2 = Dot(p - best, p - best);
+  double bary[3];
+  for (int i = 1; i + 1 < poly.N; ++i)
+  {
+    const Vec3 q = ClosestPointOnTriangle(p, poly.V[0], poly.V[i], poly.V[i + 1], bary);
+    const double d2 = Dot(p - q, p - q);
+    if (d2 < bestD2)
+    {
+      bestD2 = d2;
+      best = q;
+    }
+  }
+  return best;
+}
+
+/**
+ * Eigen-decomposition of a symmetric 3x3 matrix m (row-major, m[3*i+j]): eigenvalues in
+ * descending order and orthonormal eigenvectors (vectors[k] belongs to values[k]).
+ * Closed-form eigenvalues (Smith 1961, trigonometric), eigenvectors from cross products of
+ * the rows of m - lambda I, which is well conditioned for the separated eigenvalues.
+ */
+inline void SymmetricEigen3(const double m[9], double values[3], Vec3 vectors[3])
+{
+  const double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[2];
+  const double p1 = d * d + e * e + f * f;
+  const double q = (a + b + c) / 3.0;
+  const double scale = std::max({ std::fabs(a), std::fabs(b), std::fabs(c), std::sqrt(p1) });
+  if (scale == 0.0)
+  {
+    values[0] = values[1] = values[2] = 0.0;
+    vectors[0] = { 1, 0, 0 };
+    vectors[1] = { 0, 1, 0 };
+    vectors[2] = { 0, 0, 1 };
+    return;
+  }
+  const double p2 = (a - q) * (a - q) + (b - q) * (b - q) + (c - q) * (c - q) + 2.0 * p1;
+  const double p = std::sqrt(p2 / 6.0);
+  if (p <= 1e-15 * scale)
+  {
+    values[0] = values[1] = values[2] = q; // a multiple of the identity
+    vectors[0] = { 1, 0, 0 };
+    vectors[1] = { 0, 1, 0 };
+    vectors[2] = { 0, 0, 1 };
+    return;
+  }
+  // B = (A - qI) / p; det(B) / 2 = cos(3 phi).
+  const double ba = (a - q) / p, bb = (b - q) / p, bc = (c - q) / p, bd = d / p, be = e / p,
+               bf = f / p;
+  double r = 0.5 * (ba * (bb * bc - be * be) - bd * (bd * bc - be * bf) + bf * (bd * be - bb * bf));
+  r = std::max(-1.0, std::min(1.0, r));
+  const double phi = std::acos(r) / 3.0;
+  values[0] = q + 2.0 * p * std::cos(phi);
+  values[2] = q + 2.0 * p * std::cos(phi + 2.0943951023931954923);
+  values[1] = 3.0 * q - values[0] - values[2];
+
+  auto vectorOf = [&](double lambda) {
+    const Vec3 r0(a - lambda, d, f), r1(d, b - lambda, e), r2(f, e, c - lambda);
+    const Vec3 c01 = Cross(r0, r1), c02 = Cross(r0, r2), c12 = Cross(r1, r2);
+    const double n01 = Dot(c01, c01), n02 = Dot(c02, c02), n12 = Dot(c12, c12);
+    const Vec3& best = n01 >= n02 && n01 >= n12 ? c01 : (n02 >= n12 ? c02 : c12);
+    const double n = Norm(best);
+    return n > 0 ? best * (1.0 / n) : Vec3::Zero();
+  };
+  vectors[0] = vectorOf(values[0]);
+  vectors[2] = vectorOf(values[2]);
+  if (Norm(vectors[0]) == 0.0 || Norm(vectors[2]) == 0.0 ||
+    std::fabs(Dot(vectors[0], vectors[2])) > 1e-6)
+  {
+    // Two nearly equal eigenvalues: take the well separated one and complete the frame.
+    const bool firstSeparated = (values[0] - values[1]) >= (values[1] - values[2]);
+    Vec3 s = firstSeparated ? vectorOf(values[0]) : vectorOf(values[2]);
+    if (Norm(s) == 0.0)
+    {
+      s = { 1, 0, 0 };
+    }
+    Vec3 t = std::fabs(s[0]) < 0.9 ? Cross(s, Vec3(1, 0, 0)) : Cross(s, Vec3(0, 1, 0));
+    t = t * (1.0 / Norm(t));
+    const Vec3 u = Cross(s, t);
+    if (firstSeparated)
+    {
+      vectors[0] = s, vectors[1] = t, vectors[2] = u;
+    }
+    else
+    {
+      vectors[2] = s, vectors[0] = t, vectors[1] = u;
+    }
+    return;
+  }
+  vectors[1] = Cross(vectors[2], vectors[0]);
+}
+
+/**
+ * A quadric error function E(x) = x^T A x - 2 b^T x + c (Garland-Heckbert), accumulated from
+ * planes n.x = d with weights.
+ */
+struct Quadric
+{
+  double A[9] = { 0, 0, 0, 0, 0, 0, 0, 0, 0 };
+  Vec3 B = Vec3::Zero();
+  double C = 0.0;
+  void AddPlane(const Vec3& n, double d, double weight)
+  {
+    for (int i = 0; i < 3; ++i)
+    {
+      for (int j = 0; j < 3; ++j)
+      {
+        A[3 * i + j] += weight * n[i] * n[j];
+      }
+    }
+    B += n * (weight * d);
+    C += weight * d * d;
+  }
+  /**
+   * The minimizer nearest to `about`: x = about + A^+ (b - A about), with eigenvalues below
+   * `relativeTolerance` times the largest treated as zero (Lindstrom 2000: flat and creased
+   * regions leave A rank-deficient; the pseudo-inverse keeps x at `about` along the free
+   * directions). Returns the rank used.
+   */
+  int Minimize(const Vec3& about, double relativeTolerance, Vec3& x) const
+  {
+    double values[3];
+    Vec3 vectors[3];
+    SymmetricEigen3(A, values, vectors);
+    const Vec3 ax(A[0] * about[0] + A[1] * about[1] + A[2] * about[2],
+      A[3] * about[0] + A[4] * about[1] + A[5] * about[2],
+      A[6] * about[0] + A[7] * about[1] + A[8] * about[2]);
+    const Vec3 residual = B - ax;
+    x = about;
+    int rank = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+      if (values[k] > relativeTolerance * values[0] && values[k] > 0)
+      {
+        x += vectors[k] * (Dot(vectors[k], residual) / values[k]);
+        ++rank;
+      }
+    }
+    return rank;
+  }
+};
+
+} // namespace geometry
+} // namespace obuffer
+
+#endif

@@ -1,0 +1,916 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "OBufferMeshSampler.h"
+
+#include "OBufferGeometry.h"
+#include "vtkSMPThreadLocal.h"
+#include "vtkSMPTools.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <limits>
+
+namespace obuffer
+{
+namespace
+{
+using namespace geometry;
+
+/// A (cell, triangle) incidence.
+struct Incidence
+{
+  std::uint64_t Key;
+  std::uint64_t Triangle;
+  bool operator<(const Incidence& o) const
+  {
+    return this->Key < o.Key || (this->Key == o.Key && this->Triangle < o.Triangle);
+  }
+};
+
+/// Cells are processed in blocks of a fixed size, so the output order is thread-independent.
+constexpr std::int64_t CellBlock = 2048;
+/// Triangles whose normals differ by more than this angle (cos) make a crease.
+constexpr double FlatCosine = 0.9998; // about 1.1 degrees
+/// Triangles facing away from the cell's main orientation by more than 120 degrees form a
+/// second sheet (the other side of a thin slab, a fold).
+constexpr double SheetCosine = -0.5;
+/// Eigenvalues below this fraction of the largest are treated as zero in quadric minimization.
+constexpr double QuadricRankTolerance = 1e-6;
+/// Poisson-disk radius for flat cells: start, shrink factor, and the smallest one tried.
+constexpr double PoissonStart = 0.5;
+constexpr double PoissonShrink = 0.7;
+constexpr double PoissonSmallest = 0.05;
+
+struct Mesh
+{
+  std::vector<Vec3> P;                 // grid coordinates
+  const std::int64_t* T = nullptr;     // triangles
+  std::vector<Vec3> Normal;            // unit normal per triangle (zero when degenerate)
+  std::vector<double> Offset;          // plane offset n.x per triangle
+  std::vector<double> Area;            // full area per triangle
+  std::vector<std::uint64_t> VertexKey; // sort key of each point's cell (InvalidKey outside)
+  const Grid* G = nullptr;
+  Vec3 Corner(std::int64_t t, int k) const { return P[static_cast<size_t>(T[3 * t + k])]; }
+};
+
+/// The cell of a grid point; the last cell along an axis keeps its far face, so that a
+/// surface lying on the grid's boundary (a cube fitted to its bounds) stays in the grid.
+Box CellBox(const Grid& g, const std::int64_t ijk[3])
+{
+  Box b;
+  for (int a = 0; a < 3; ++a)
+  {
+    b.Lo[a] = static_cast<double>(ijk[a]) - 0.5;
+    b.Hi[a] = static_cast<double>(ijk[a]) + 0.5;
+    b.ClosedHi[a] = ijk[a] == g.Dimensions[a] - 1;
+  }
+  return b;
+}
+
+/// One triangle's part of a cell (or subcell): the clipped polygon and its measures.
+struct Piece
+{
+  std::int64_t Triangle;
+  Polygon Poly;
+  double Area;
+  Vec3 Centroid; // of the clipped polygon
+};
+
+/// What a cell produces before the Poisson pass: final samples, or a deferred flat patch.
+struct CellResult
+{
+  MeshSample Sample;
+  bool Deferred = false;   // flat, no vertices: position decided by the Poisson pass
+  std::int64_t Cell = -1;  // index of the cell in the sorted cell list (for deferred ones)
+};
+
+class Sampler
+{
+public:
+  Sampler(const Mesh& mesh, const MeshSamplerOptions& options)
+    : M(mesh)
+    , O(options)
+    , G(options.BaseGrid)
+  {
+  }
+
+  /// Buffers reused from cell to cell (one per block of cells), so cells allocate nothing.
+  struct Scratch
+  {
+    std::vector<Piece> Pieces;
+    std::vector<const Piece*> Sheet[2];
+  };
+
+  /// Samples of one base cell, appended to `out`.
+  void ProcessCell(std::int64_t cellIndex, const std::int64_t ijk[3], const Incidence* begin,
+    const Incidence* end, Scratch& scratch, std::vector<CellResult>& out,
+    MeshSamplerStatistics& stats) const
+  {
+    const Box box = CellBox(this->G, ijk);
+    std::vector<Piece>& pieces = scratch.Pieces;
+    pieces.resize(static_cast<size_t>(end - begin));
+    size_t count = 0;
+    for (const Incidence* it = begin; it != end; ++it)
+    {
+      const std::int64_t t = static_cast<std::int64_t>(it->Triangle);
+      if (!(this->M.Area[t] > 0.0))
+      {
+        continue; // zero-area triangles carry no surface
+      }
+      Piece& piece = pieces[count];
+      piece.Triangle = t;
+      ClipTriangle(box, this->M.Corner(t, 0), this->M.Corner(t, 1), this->M.Corner(t, 2),
+        piece.Poly);
+      Vec3 areaVector, centroidArea;
+      PolygonMoments(piece.Poly, areaVector, centroidArea, piece.Area);
+      if (!(piece.Area > 1e-14))
+      {
+        continue; // the triangle only touches the cell
+      }
+      piece.Centroid = centroidArea * (1.0 / piece.Area);
+      ++count;
+    }
+    if (count == 0)
+    {
+      return;
+    }
+    ++stats.MarkedCells;
+
+    // Sheets: the orientation of the largest piece, and everything facing away from it.
+    size_t largest = 0;
+    for (size_t i = 1; i < count; ++i)
+    {
+      largest = pieces[i].Area > pieces[largest].Area ? i : largest;
+    }
+    const Vec3 reference = this->M.Normal[pieces[largest].Triangle];
+    double sheetArea[2] = { 0.0, 0.0 };
+    scratch.Sheet[0].clear();
+    scratch.Sheet[1].clear();
+    for (size_t i = 0; i < count; ++i)
+    {
+      const int s = Dot(this->M.Normal[pieces[i].Triangle], reference) < SheetCosine ? 1 : 0;
+      scratch.Sheet[s].push_back(&pieces[i]);
+      sheetArea[s] += pieces[i].Area;
+    }
+    if (this->O.Mode == 0)
+    {
+      const int keep = sheetArea[1] > sheetArea[0] ? 1 : 0;
+      this->ProcessPatch(cellIndex, ijk, box, 0, scratch.Sheet[keep], out, stats);
+      return;
+    }
+    for (int s = 0; s < 2; ++s)
+    {
+      if (!scratch.Sheet[s].empty())
+      {
+        this->ProcessPatch(cellIndex, ijk, box, 0, scratch.Sheet[s], out, stats);
+      }
+    }
+  }
+
+  /**
+   * One sample for a patch (pieces inside `box`, one sheet), or its subdivision. A mesh vertex
+   * belongs to the base cell of its nearest grid point, and to a subcell by the half-open box.
+   */
+  void ProcessPatch(std::int64_t cellIndex, const std::int64_t ijk[3], const Box& box, int level,
+    const std::vector<const Piece*>& pieces, std::vector<CellResult>& out,
+    MeshSamplerStatistics& stats) const
+  {
+    const std::uint64_t cellKey = this->CellKey(ijk);
+    const double size = box.Hi[0] - box.Lo[0];
+    double area = 0.0;
+    Vec3 centroid = Vec3::Zero(), normalSum = Vec3::Zero(), vertexSum = Vec3::Zero();
+    Quadric local, lindstrom;
+    int vertexCount = 0;
+    for (const Piece* p : pieces)
+    {
+      const Vec3& n = this->M.Normal[p->Triangle];
+      area += p->Area;
+      centroid += p->Centroid * p->Area;
+      normalSum += n * p->Area;
+      local.AddPlane(n, this->M.Offset[p->Triangle], p->Area);
+      bool hasVertex = false;
+      for (int k = 0; k < 3; ++k)
+      {
+        const Vec3 v = this->M.Corner(p->Triangle, k);
+        const bool inside = level == 0
+          ? this->M.VertexKey[static_cast<size_t>(this->M.T[3 * p->Triangle + k])] == cellKey
+          : box.Contains(v);
+        if (inside)
+        {
+          vertexSum += v;
+          ++vertexCount;
+          hasVertex = true;
+        }
+      }
+      if (hasVertex)
+      {
+        lindstrom.AddPlane(n, this->M.Offset[p->Triangle], this->M.Area[p->Triangle]);
+      }
+    }
+    centroid = centroid * (1.0 / area);
+    const double normalLength = Norm(normalSum);
+    const Vec3 normal = normalLength > 0 ? normalSum * (1.0 / normalLength)
+                                         : this->M.Normal[pieces.front()->Triangle];
+    double minCosine = 1.0;
+    for (const Piece* p : pieces)
+    {
+      minCosine = std::min(minCosine, Dot(this->M.Normal[p->Triangle], normal));
+    }
+    const bool refine = this->O.Mode != 0 && level < this->O.MaximumLevel;
+    // Brodsky-Watson: the normal variation alone shows the patch cannot be one flat splat.
+    if (refine && minCosine < 1.0)
+    {
+      const double sine = std::sqrt(std::max(0.0, 1.0 - minCosine * minCosine));
+      if (0.25 * size * sine > this->O.MaximumError)
+      {
+        this->Subdivide(cellIndex, ijk, box, level, pieces, out, stats);
+        return;
+      }
+    }
+
+    Vec3 x;
+    bool deferred = false;
+    if (vertexCount > 0)
+    {
+      lindstrom.Minimize(vertexSum * (1.0 / vertexCount), QuadricRankTolerance, x);
+      if (level == 0)
+      {
+        ++stats.VertexCells;
+      }
+    }
+    else if (minCosine < FlatCosine)
+    {
+      local.Minimize(centroid, QuadricRankTolerance, x);
+      if (level == 0)
+      {
+        ++stats.CreaseCells;
+      }
+    }
+    else
+    {
+      x = centroid; // on the flat patch already; the Poisson pass may move it
+      deferred = level == 0 && pieces.size() > 0;
+      if (level == 0)
+      {
+        ++stats.FlatCells;
+      }
+    }
+    MeshSample sample;
+    this->Finish(ijk, box, level, pieces, x, normal, sample);
+    if (refine && sample.Error > this->O.MaximumError)
+    {
+      this->Subdivide(cellIndex, ijk, box, level, pieces, out, stats);
+      return;
+    }
+    CellResult result;
+    result.Sample = sample;
+    result.Deferred = deferred;
+    result.Cell = cellIndex;
+    out.push_back(result);
+  }
+
+  /// Snap x onto the patch, quantize it, and fill the sample.
+  void Finish(const std::int64_t ijk[3], const Box& box, int level,
+    const std::vector<const Piece*>& pieces, Vec3 x, const Vec3& normal, MeshSample& sample) const
+  {
+    // Inside the (sub)cell, then onto the nearest point of its surface.
+    for (int a = 0; a < 3; ++a)
+    {
+      x[a] = std::max(box.Lo[a], std::min(box.Hi[a], x[a]));
+    }
+    double bestD2 = std::numeric_limits<double>::max();
+    Vec3 best = x;
+    std::int64_t bestTriangle = pieces.front()->Triangle;
+    for (const Piece* p : pieces)
+    {
+      double bary[3];
+      Vec3 q = ClosestPointOnTriangle(x, this->M.Corner(p->Triangle, 0),
+        this->M.Corner(p->Triangle, 1), this->M.Corner(p->Triangle, 2), bary);
+      if (!box.ContainsClosed(q, 1e-12))
+      {
+        q = ClosestPointOnPolygon(x, p->Poly);
+      }
+      const double d2 = Dot(q - x, q - x);
+      if (d2 < bestD2)
+      {
+        bestD2 = d2;
+        best = q;
+        bestTriangle = p->Triangle;
+      }
+    }
+    this->Fill(ijk, box, level, pieces, best, bestTriangle, normal, sample);
+  }
+
+  /// Quantize a position on triangle `triangle` and fill the sample record.
+  void Fill(const std::int64_t ijk[3], const Box& box, int level,
+    const std::vector<const Piece*>& pieces, const Vec3& onSurface, std::int64_t triangle,
+    const Vec3& normal, MeshSample& sample) const
+  {
+    double bary[3];
+    Barycentric(onSurface, this->M.Corner(triangle, 0), this->M.Corner(triangle, 1),
+      this->M.Corner(triangle, 2), bary);
+    const Vec3& plane = this->M.Normal[triangle];
+    const int bits = this->G.BitsPerAxis;
+    double offset[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      offset[a] = std::max(-0.5, std::min(0.5, onSurface[a] - static_cast<double>(ijk[a])));
+    }
+    if (bits > 0)
+    {
+      // Among the 8 quantized positions around the point (per axis: its level and the
+      // neighbouring level on its side), the one nearest its triangle's plane, ties to the
+      // nearest to the point; kept inside the (sub)cell.
+      const std::int64_t top = (std::int64_t(1) << bits) - 1;
+      double level[3][2]; // NaN: not allowed
+      for (int a = 0; a < 3; ++a)
+      {
+        const std::int64_t q0 = QuantizeOffset(offset[a], bits);
+        const double c0 = DequantizeOffset(static_cast<std::uint32_t>(q0), bits);
+        const std::int64_t q1 = q0 + (offset[a] >= c0 ? 1 : -1);
+        for (int k = 0; k < 2; ++k)
+        {
+          const std::int64_t q = k == 0 ? q0 : q1;
+          double c = std::numeric_limits<double>::quiet_NaN();
+          if (q >= 0 && q <= top)
+          {
+            c = DequantizeOffset(static_cast<std::uint32_t>(q), bits);
+            const double w = static_cast<double>(ijk[a]) + c;
+            c = (w >= box.Lo[a] && w <= box.Hi[a]) ? c : std::numeric_limits<double>::quiet_NaN();
+          }
+          level[a][k] = c;
+        }
+      }
+      double bestScore = std::numeric_limits<double>::max();
+      double chosen[3] = { level[0][0], level[1][0], level[2][0] };
+      for (int kz = 0; kz < 2; ++kz)
+      {
+        const double cz = level[2][kz] - offset[2];
+        for (int ky = 0; ky < 2; ++ky)
+        {
+          const double cy = level[1][ky] - offset[1];
+          for (int kx = 0; kx < 2; ++kx)
+          {
+            const double cx = level[0][kx] - offset[0];
+            const double planeDistance = std::fabs(plane[0] * cx + plane[1] * cy + plane[2] * cz);
+            const double score = planeDistance + 1e-3 * (cx * cx + cy * cy + cz * cz);
+            if (score < bestScore) // false for the NaN (disallowed) candidates
+            {
+              bestScore = score;
+              chosen[0] = level[0][kx];
+              chosen[1] = level[1][ky];
+              chosen[2] = level[2][kz];
+            }
+          }
+        }
+      }
+      if (std::isnan(chosen[0]) || std::isnan(chosen[1]) || std::isnan(chosen[2]))
+      {
+        for (int a = 0; a < 3; ++a)
+        {
+          chosen[a] = DequantizeOffset(QuantizeOffset(offset[a], bits), bits);
+        }
+      }
+      std::copy(chosen, chosen + 3, offset);
+    }
+    else
+    {
+      for (double& o : offset)
+      {
+        o = ClampFloatOffset(o);
+      }
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      sample.GridPoint[a] = ijk[a];
+      sample.Offset[a] = offset[a];
+      sample.Normal[a] = static_cast<float>(normal[a]);
+      sample.Weights[a] = static_cast<float>(bary[a]);
+    }
+    sample.Triangle = triangle;
+    sample.Level = static_cast<std::uint8_t>(level);
+    // Deviation of the patch from the sample's tangent plane: what one flat splat misses.
+    double error = 0.0;
+    for (const Piece* p : pieces)
+    {
+      for (int v = 0; v < p->Poly.N; ++v)
+      {
+        error = std::max(error, std::fabs(Dot(normal, p->Poly.V[v] - onSurface)));
+      }
+    }
+    sample.Error = static_cast<float>(error);
+  }
+
+  void Subdivide(std::int64_t cellIndex, const std::int64_t ijk[3], const Box& box, int level,
+    const std::vector<const Piece*>& pieces, std::vector<CellResult>& out,
+    MeshSamplerStatistics& stats) const
+  {
+    if (level == 0)
+    {
+      ++stats.SubdividedCells;
+    }
+    const Vec3 mid = box.Center();
+    for (int child = 0; child < 8; ++child)
+    {
+      Box sub;
+      for (int a = 0; a < 3; ++a)
+      {
+        const bool upper = (child >> a) & 1;
+        sub.Lo[a] = upper ? mid[a] : box.Lo[a];
+        sub.Hi[a] = upper ? box.Hi[a] : mid[a];
+        sub.ClosedHi[a] = upper && box.ClosedHi[a];
+      }
+      std::vector<Piece> inside;
+      inside.reserve(pieces.size());
+      for (const Piece* p : pieces)
+      {
+        Piece q;
+        q.Triangle = p->Triangle;
+        ClipPolygon(sub, p->Poly, q.Poly);
+        Vec3 areaVector, centroidArea;
+        PolygonMoments(q.Poly, areaVector, centroidArea, q.Area);
+        if (q.Area > 1e-14)
+        {
+          q.Centroid = centroidArea * (1.0 / q.Area);
+          inside.push_back(q);
+        }
+      }
+      std::vector<const Piece*> pointers;
+      for (const Piece& q : inside)
+      {
+        pointers.push_back(&q);
+      }
+      if (!pointers.empty())
+      {
+        this->ProcessPatch(cellIndex, ijk, sub, level + 1, pointers, out, stats);
+      }
+    }
+  }
+
+  /**
+   * Poisson pass for a deferred flat cell: candidates on its patch (centroid, vertices, and
+   * halfway points), the one nearest the centroid outside the disks of the neighbours'
+   * samples, the radius shrinking until one qualifies.
+   */
+  void PlaceFlatSample(const std::int64_t ijk[3], const Incidence* begin, const Incidence* end,
+    const std::vector<Vec3>& neighbours, MeshSample& sample) const
+  {
+    const Vec3 current(static_cast<double>(ijk[0]) + sample.Offset[0],
+      static_cast<double>(ijk[1]) + sample.Offset[1], static_cast<double>(ijk[2]) + sample.Offset[2]);
+    auto clearance = [&](const Vec3& p) {
+      double d2 = std::numeric_limits<double>::max();
+      for (const Vec3& n : neighbours)
+      {
+        d2 = std::min(d2, Dot(p - n, p - n));
+      }
+      return std::sqrt(d2);
+    };
+    if (neighbours.empty() || clearance(current) >= PoissonStart)
+    {
+      return; // the centroid already keeps its distance
+    }
+    // Rebuild the patch (only for the cells that need it) and its candidates.
+    const Box box = CellBox(this->G, ijk);
+    std::vector<Piece> pieces;
+    for (const Incidence* it = begin; it != end; ++it)
+    {
+      const std::int64_t t = static_cast<std::int64_t>(it->Triangle);
+      Piece p;
+      p.Triangle = t;
+      if (!(this->M.Area[t] > 0.0) ||
+        Dot(this->M.Normal[t], this->M.Normal[sample.Triangle]) < SheetCosine)
+      {
+        continue;
+      }
+      ClipTriangle(box, this->M.Corner(t, 0), this->M.Corner(t, 1), this->M.Corner(t, 2), p.Poly);
+      Vec3 areaVector, centroidArea;
+      PolygonMoments(p.Poly, areaVector, centroidArea, p.Area);
+      if (p.Area > 1e-14)
+      {
+        p.Centroid = centroidArea * (1.0 / p.Area);
+        pieces.push_back(p);
+      }
+    }
+    if (pieces.empty())
+    {
+      return;
+    }
+    std::vector<const Piece*> pointers;
+    for (const Piece& p : pieces)
+    {
+      pointers.push_back(&p);
+    }
+    struct Candidate
+    {
+      Vec3 X;
+      std::int64_t Triangle;
+    };
+    std::vector<Candidate> candidates;
+    candidates.push_back({ current, sample.Triangle });
+    for (const Piece& p : pieces)
+    {
+      for (int v = 0; v < p.Poly.N; ++v)
+      {
+        candidates.push_back({ (p.Poly.V[v] + current) * 0.5, p.Triangle });
+        candidates.push_back({ p.Poly.V[v], p.Triangle });
+      }
+    }
+    for (double r = PoissonStart; r >= PoissonSmallest; r *= PoissonShrink)
+    {
+      const Candidate* best = nullptr;
+      double bestD2 = std::numeric_limits<double>::max();
+      for (const Candidate& c : candidates)
+      {
+        const double d2 = Dot(c.X - current, c.X - current);
+        if (d2 < bestD2 && clearance(c.X) >= r)
+        {
+          bestD2 = d2;
+          best = &c;
+        }
+      }
+      if (best)
+      {
+        // The halfway points lie on the patch only if it is convex; snap them back on it.
+        const Vec3 normal(sample.Normal[0], sample.Normal[1], sample.Normal[2]);
+        this->Finish(ijk, box, 0, pointers, best->X, normal, sample);
+        return;
+      }
+    }
+  }
+
+  std::uint64_t CellKey(const std::int64_t ijk[3]) const { return this->G.SortKey(ijk); }
+
+private:
+  const Mesh& M;
+  const MeshSamplerOptions& O;
+  const Grid& G;
+};
+
+/// Open-addressing map from a cell key to the first sample of that cell (Poisson neighbours).
+class CellTable
+{
+public:
+  void Build(const std::vector<std::uint64_t>& keys, const std::vector<std::int64_t>& values)
+  {
+    size_t capacity = 16;
+    while (capacity < 2 * keys.size())
+    {
+      capacity *= 2;
+    }
+    this->Mask = capacity - 1;
+    this->Keys.assign(capacity, InvalidKey);
+    this->Values.assign(capacity, -1);
+    for (size_t i = 0; i < keys.size(); ++i)
+    {
+      size_t h = Hash(keys[i]) & this->Mask;
+      while (this->Keys[h] != InvalidKey && this->Keys[h] != keys[i])
+      {
+        h = (h + 1) & this->Mask;
+      }
+      if (this->Keys[h] == InvalidKey)
+      {
+        this->Keys[h] = keys[i];
+        this->Values[h] = values[i];
+      }
+    }
+  }
+  std::int64_t Find(std::uint64_t key) const
+  {
+    if (this->Keys.empty())
+    {
+      return -1;
+    }
+    size_t h = Hash(key) & this->Mask;
+    while (this->Keys[h] != InvalidKey)
+    {
+      if (this->Keys[h] == key)
+      {
+        return this->Values[h];
+      }
+      h = (h + 1) & this->Mask;
+    }
+    return -1;
+  }
+
+private:
+  static size_t Hash(std::uint64_t k)
+  {
+    k ^= k >> 33;
+    k *= 0xff51afd7ed558ccdULL;
+    k ^= k >> 33;
+    return static_cast<size_t>(k);
+  }
+  std::vector<std::uint64_t> Keys;
+  std::vector<std::int64_t> Values;
+  size_t Mask = 0;
+};
+
+/// Cells a triangle overlaps, column by column along its dominant axis.
+void EnumerateTriangle(const Mesh& mesh, std::int64_t t, std::vector<Incidence>& out)
+{
+  const Grid& g = *mesh.G;
+  const Vec3 v[3] = { mesh.Corner(t, 0), mesh.Corner(t, 1), mesh.Corner(t, 2) };
+  std::int64_t lo[3], hi[3];
+  auto cellOf = [&](double u, int a) {
+    const double c = std::floor(u + 0.5);
+    return static_cast<std::int64_t>(
+      std::max(0.0, std::min(static_cast<double>(g.Dimensions[a] - 1), c)));
+  };
+  for (int a = 0; a < 3; ++a)
+  {
+    const double mn = std::min({ v[0][a], v[1][a], v[2][a] });
+    const double mx = std::max({ v[0][a], v[1][a], v[2][a] });
+    if (mx < -0.5 || mn > static_cast<double>(g.Dimensions[a]) - 0.5)
+    {
+      return; // outside the grid (the far faces are inside: the last cells keep them)
+    }
+    lo[a] = cellOf(mn, a);
+    hi[a] = cellOf(mx, a);
+  }
+  const TriangleBoxTester tester(v[0], v[1], v[2], Vec3(0.5, 0.5, 0.5));
+  auto emit = [&](const std::int64_t ijk[3]) {
+    const Vec3 center(static_cast<double>(ijk[0]), static_cast<double>(ijk[1]),
+      static_cast<double>(ijk[2]));
+    if (tester.Overlaps(center))
+    {
+      out.push_back({ g.SortKey(ijk), static_cast<std::uint64_t>(t) });
+    }
+  };
+  const std::int64_t volume = (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1);
+  const Vec3& n = mesh.Normal[t];
+  if (volume <= 27 || !(Norm(n) > 0))
+  {
+    std::int64_t ijk[3];
+    for (ijk[2] = lo[2]; ijk[2] <= hi[2]; ++ijk[2])
+    {
+      for (ijk[1] = lo[1]; ijk[1] <= hi[1]; ++ijk[1])
+      {
+        for (ijk[0] = lo[0]; ijk[0] <= hi[0]; ++ijk[0])
+        {
+          emit(ijk);
+        }
+      }
+    }
+    return;
+  }
+  const int w = std::fabs(n[0]) >= std::fabs(n[1]) && std::fabs(n[0]) >= std::fabs(n[2])
+    ? 0
+    : (std::fabs(n[1]) >= std::fabs(n[2]) ? 1 : 2);
+  const int u = (w + 1) % 3, s = (w + 2) % 3;
+  const double d = Dot(n, v[0]);
+  std::int64_t ijk[3];
+  for (ijk[u] = lo[u]; ijk[u] <= hi[u]; ++ijk[u])
+  {
+    for (ijk[s] = lo[s]; ijk[s] <= hi[s]; ++ijk[s])
+    {
+      double wmin = std::numeric_limits<double>::max(), wmax = -wmin;
+      for (int corner = 0; corner < 4; ++corner)
+      {
+        const double cu = static_cast<double>(ijk[u]) + ((corner & 1) ? 0.5 : -0.5);
+        const double cs = static_cast<double>(ijk[s]) + ((corner & 2) ? 0.5 : -0.5);
+        const double cw = (d - n[u] * cu - n[s] * cs) / n[w];
+        wmin = std::min(wmin, cw);
+        wmax = std::max(wmax, cw);
+      }
+      const std::int64_t w0 = std::max(lo[w], cellOf(wmin, w));
+      const std::int64_t w1 = std::min(hi[w], cellOf(wmax, w));
+      for (ijk[w] = w0; ijk[w] <= w1; ++ijk[w])
+      {
+        emit(ijk);
+      }
+    }
+  }
+}
+
+void GridPointOfKey(const Grid& g, std::uint64_t key, std::int64_t ijk[3])
+{
+  g.GridPoint(static_cast<std::int64_t>(key >> LocalIndexBits),
+    static_cast<std::uint32_t>(key & LocalIndexMask), ijk);
+}
+} // namespace
+
+std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& options,
+  std::vector<MeshSample>& samples, MeshSamplerStatistics* statistics,
+  void (*progress)(void*, double), void* progressData)
+{
+  samples.clear();
+  const Grid& g = options.BaseGrid;
+  if (const char* bad = g.Validate(); *bad)
+  {
+    return std::string("invalid base grid: ") + bad;
+  }
+  if (g.Dimension != 3)
+  {
+    return "triangle meshes need a 3D grid";
+  }
+  auto report = [&](double value) {
+    if (progress)
+    {
+      progress(progressData, value);
+    }
+  };
+
+  // Points in grid coordinates, triangle planes, vertex cells.
+  Mesh mesh;
+  mesh.G = &g;
+  mesh.T = input.Triangles;
+  const std::int64_t np = input.NumberOfPoints;
+  const std::int64_t nt = input.NumberOfTriangles;
+  mesh.P.resize(static_cast<size_t>(np));
+  mesh.VertexKey.resize(static_cast<size_t>(np));
+  vtkSMPTools::For(0, np, [&](std::int64_t begin, std::int64_t end) {
+    for (std::int64_t i = begin; i < end; ++i)
+    {
+      const double x[3] = { input.Points[3 * i], input.Points[3 * i + 1],
+        input.Points[3 * i + 2] };
+      Vec3 p;
+      for (int a = 0; a < 3; ++a)
+      {
+        p[a] = g.GridCoordinate(a, x[a]);
+      }
+      mesh.P[static_cast<size_t>(i)] = p;
+      // The vertex's cell: its nearest grid point, as OBufferGrid locates samples.
+      std::int64_t ijk[3];
+      double offset[3];
+      mesh.VertexKey[static_cast<size_t>(i)] = g.Locate(x, ijk, offset) ? g.SortKey(ijk) : InvalidKey;
+    }
+  });
+  mesh.Normal.resize(static_cast<size_t>(nt));
+  mesh.Offset.resize(static_cast<size_t>(nt));
+  mesh.Area.resize(static_cast<size_t>(nt));
+  vtkSMPTools::For(0, nt, [&](std::int64_t begin, std::int64_t end) {
+    for (std::int64_t t = begin; t < end; ++t)
+    {
+      const Vec3 a = mesh.Corner(t, 0), b = mesh.Corner(t, 1), c = mesh.Corner(t, 2);
+      const Vec3 cr = Cross(b - a, c - a);
+      const double len = Norm(cr);
+      const Vec3 n = len > 0 ? cr * (1.0 / len) : Vec3::Zero();
+      mesh.Normal[static_cast<size_t>(t)] = n;
+      mesh.Offset[static_cast<size_t>(t)] = Dot(n, a);
+      mesh.Area[static_cast<size_t>(t)] = 0.5 * len;
+    }
+  });
+  report(0.1);
+
+  // 1. Mark cells: (cell, triangle) incidences, sorted by cell.
+  vtkSMPThreadLocal<std::vector<Incidence>> local;
+  vtkSMPTools::For(0, nt, [&](std::int64_t begin, std::int64_t end) {
+    std::vector<Incidence>& out = local.Local();
+    for (std::int64_t t = begin; t < end; ++t)
+    {
+      if (mesh.Area[static_cast<size_t>(t)] > 0.0)
+      {
+        EnumerateTriangle(mesh, t, out);
+      }
+    }
+  });
+  std::vector<Incidence> incidences;
+  {
+    size_t total = 0;
+    for (auto& v : local)
+    {
+      total += v.size();
+    }
+    incidences.reserve(total);
+    for (auto& v : local)
+    {
+      incidences.insert(incidences.end(), v.begin(), v.end());
+      std::vector<Incidence>().swap(v);
+    }
+  }
+  vtkSMPTools::Sort(incidences.begin(), incidences.end());
+  report(0.4);
+
+  // Cell runs.
+  std::vector<std::int64_t> cellStart;
+  for (size_t i = 0; i < incidences.size(); ++i)
+  {
+    if (i == 0 || incidences[i].Key != incidences[i - 1].Key)
+    {
+      cellStart.push_back(static_cast<std::int64_t>(i));
+    }
+  }
+  const std::int64_t numberOfCells = static_cast<std::int64_t>(cellStart.size());
+  cellStart.push_back(static_cast<std::int64_t>(incidences.size()));
+
+  // 2. One representative per cell (or several), in blocks of cells.
+  Sampler sampler(mesh, options);
+  const std::int64_t blocks = (numberOfCells + CellBlock - 1) / CellBlock;
+  std::vector<std::vector<CellResult>> blockResults(static_cast<size_t>(blocks));
+  std::vector<MeshSamplerStatistics> blockStats(static_cast<size_t>(blocks));
+  vtkSMPTools::For(0, blocks, 1, [&](std::int64_t b0, std::int64_t b1) {
+    for (std::int64_t b = b0; b < b1; ++b)
+    {
+      std::vector<CellResult>& out = blockResults[static_cast<size_t>(b)];
+      Sampler::Scratch scratch;
+      const std::int64_t c1 = std::min(numberOfCells, (b + 1) * CellBlock);
+      for (std::int64_t c = b * CellBlock; c < c1; ++c)
+      {
+        const Incidence* begin = incidences.data() + cellStart[static_cast<size_t>(c)];
+        const Incidence* end = incidences.data() + cellStart[static_cast<size_t>(c + 1)];
+        std::int64_t ijk[3];
+        GridPointOfKey(g, begin->Key, ijk);
+        sampler.ProcessCell(c, ijk, begin, end, scratch, out, blockStats[static_cast<size_t>(b)]);
+      }
+    }
+  });
+  std::vector<CellResult> results;
+  MeshSamplerStatistics stats;
+  for (std::int64_t b = 0; b < blocks; ++b)
+  {
+    auto& r = blockResults[static_cast<size_t>(b)];
+    results.insert(results.end(), r.begin(), r.end());
+    std::vector<CellResult>().swap(r);
+    const MeshSamplerStatistics& s = blockStats[static_cast<size_t>(b)];
+    stats.MarkedCells += s.MarkedCells;
+    stats.VertexCells += s.VertexCells;
+    stats.CreaseCells += s.CreaseCells;
+    stats.FlatCells += s.FlatCells;
+    stats.SubdividedCells += s.SubdividedCells;
+  }
+  stats.CellTrianglePairs = static_cast<std::int64_t>(incidences.size());
+  report(0.8);
+
+  // Poisson pass: flat cells keep away from the samples the other cells placed.
+  {
+    std::vector<std::uint64_t> keys;
+    std::vector<std::int64_t> index;
+    for (size_t i = 0; i < results.size(); ++i)
+    {
+      if (!results[i].Deferred && results[i].Sample.Level == 0)
+      {
+        keys.push_back(g.SortKey(results[i].Sample.GridPoint));
+        index.push_back(static_cast<std::int64_t>(i));
+      }
+    }
+    CellTable table;
+    table.Build(keys, index);
+    vtkSMPTools::For(0, static_cast<std::int64_t>(results.size()),
+      [&](std::int64_t begin, std::int64_t end) {
+        std::vector<Vec3> neighbours;
+        for (std::int64_t i = begin; i < end; ++i)
+        {
+          CellResult& r = results[static_cast<size_t>(i)];
+          if (!r.Deferred)
+          {
+            continue;
+          }
+          const std::int64_t* ijk = r.Sample.GridPoint;
+          neighbours.clear();
+          for (int dz = -1; dz <= 1; ++dz)
+          {
+            for (int dy = -1; dy <= 1; ++dy)
+            {
+              for (int dx = -1; dx <= 1; ++dx)
+              {
+                const std::int64_t p[3] = { ijk[0] + dx, ijk[1] + dy, ijk[2] + dz };
+                if ((dx | dy | dz) == 0 || p[0] < 0 || p[1] < 0 || p[2] < 0 ||
+                  p[0] >= g.Dimensions[0] || p[1] >= g.Dimensions[1] || p[2] >= g.Dimensions[2])
+                {
+                  continue;
+                }
+                // A neighbour cell farther than the largest disk cannot conflict.
+                const int d[3] = { dx, dy, dz };
+                double gap2 = 0.0;
+                for (int a = 0; a < 3; ++a)
+                {
+                  const double gap = d[a] == 0 ? 0.0 : 0.5 - d[a] * r.Sample.Offset[a];
+                  gap2 += gap * gap;
+                }
+                if (gap2 >= PoissonStart * PoissonStart)
+                {
+                  continue;
+                }
+                const std::int64_t j = table.Find(g.SortKey(p));
+                if (j >= 0)
+                {
+                  const MeshSample& s = results[static_cast<size_t>(j)].Sample;
+                  neighbours.emplace_back(static_cast<double>(s.GridPoint[0]) + s.Offset[0],
+                    static_cast<double>(s.GridPoint[1]) + s.Offset[1],
+                    static_cast<double>(s.GridPoint[2]) + s.Offset[2]);
+                }
+              }
+            }
+          }
+          const Incidence* cb = incidences.data() + cellStart[static_cast<size_t>(r.Cell)];
+          const Incidence* ce = incidences.data() + cellStart[static_cast<size_t>(r.Cell + 1)];
+          sampler.PlaceFlatSample(ijk, cb, ce, neighbours, r.Sample);
+        }
+      });
+  }
+
+  samples.resize(results.size());
+  for (size_t i = 0; i < results.size(); ++i)
+  {
+    samples[i] = results[i].Sample;
+  }
+  if (statistics)
+  {
+    *statistics = stats;
+  }
+  report(1.0);
+  return "";
+}
+
+} // namespace obuffer
