@@ -161,10 +161,14 @@
           <Entry value="2" text="Adaptive" />
         </EnumerationDomain>
         <Documentation>
-          Uniform: one sample per grid cell, the input point nearest to the grid point (its
-          attributes with it). Nonuniform: every input point is kept, several samples per
-          cell where they fall together. Adaptive: the base grid is refined where the error
-          asks for it; not defined for point clouds, which it refuses with an error.
+          Surfaces (input with polygons or strips): Uniform puts one sample on the surface in
+          every cell it passes through (quadric-error minimizer where the cell holds mesh
+          vertices or an edge, a Poisson-disk position on flat patches). Nonuniform splits
+          cells whose surface bends away from the sample's tangent plane by more than
+          Maximum Error into subcells, each with its own sample, and keeps one sample per side
+          of a slab thinner than a cell. Adaptive refines the same way and records each
+          sample's level. Point clouds: Uniform keeps the input point nearest to each grid
+          point, Nonuniform keeps every point; Adaptive is refused.
         </Documentation>
       </IntVectorProperty>
 
@@ -174,8 +178,9 @@
                             default_values="0.05">
         <DoubleRangeDomain name="range" min="0" max="1" />
         <Documentation>
-          Largest sample-to-surface distance, in grid cells, that nonuniform and adaptive
-          surface conversion accept before they subdivide a cell. Not used in Uniform mode.
+          Largest deviation, in grid cells, between the surface in a cell and the tangent plane
+          of its sample that nonuniform and adaptive surface conversion accept before they
+          subdivide the cell. Not used in Uniform mode.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator"
@@ -185,6 +190,24 @@
                                    inverse="1" />
         </Hints>
       </DoubleVectorProperty>
+
+      <IntVectorProperty name="MaximumLevel"
+                         command="SetMaximumLevel"
+                         number_of_elements="1"
+                         default_values="3">
+        <IntRangeDomain name="range" min="0" max="8" />
+        <Documentation>
+          How many times nonuniform and adaptive surface conversion may halve a cell (a
+          subcell of level L is 2^-L cells wide). Not used in Uniform mode.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="Mode"
+                                   value="0"
+                                   inverse="1" />
+        </Hints>
+      </IntVectorProperty>
 
       <IdTypeVectorProperty name="NumberOfDroppedPoints"
                             command="GetNumberOfDroppedPoints"
