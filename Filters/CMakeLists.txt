@@ -1,4 +1,5 @@
 set(classes
+  vtkOBufferErrorMetrics
   vtkOBufferToPolyData
   vtkPolyDataToOBuffer)
 
