@@ -8,7 +8,8 @@ set(classes
 set(nowrap_classes
   vtkOBufferPositionArray)
 set(nowrap_headers
-  OBufferGrid.h)
+  OBufferGrid.h
+  OBufferRadixSort.h)
 
 vtk_module_add_module(OBuffer::DataModel
   CLASSES ${classes}

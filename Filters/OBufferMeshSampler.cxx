@@ -2,6 +2,7 @@
 #include "OBufferMeshSampler.h"
 
 #include "OBufferGeometry.h"
+#include "OBufferRadixSort.h"
 #include "vtkSMPThreadLocal.h"
 #include "vtkSMPTools.h"
 
@@ -10,6 +11,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 namespace obuffer
 {
@@ -77,12 +79,13 @@ struct Piece
   Vec3 Centroid; // of the clipped polygon
 };
 
-/// What a cell produces before the Poisson pass: final samples, or a deferred flat patch.
-struct CellResult
+/// What a block of cells produces: its samples in cell order, and which of them are flat
+/// patches whose position the Poisson pass decides.
+struct BlockOutput
 {
-  MeshSample Sample;
-  bool Deferred = false;   // flat, no vertices: position decided by the Poisson pass
-  std::int64_t Cell = -1;  // index of the cell in the sorted cell list (for deferred ones)
+  std::vector<MeshSample> Samples;
+  std::vector<std::int64_t> Deferred; // indices into Samples
+  MeshSamplerStatistics Stats;
 };
 
 class Sampler
@@ -103,9 +106,8 @@ public:
   };
 
   /// Samples of one base cell, appended to `out`.
-  void ProcessCell(std::int64_t cellIndex, const std::int64_t ijk[3], const Incidence* begin,
-    const Incidence* end, Scratch& scratch, std::vector<CellResult>& out,
-    MeshSamplerStatistics& stats) const
+  void ProcessCell(const std::int64_t ijk[3], const Incidence* begin,
+    const Incidence* end, Scratch& scratch, BlockOutput& out) const
   {
     const Box box = CellBox(this->G, ijk);
     std::vector<Piece>& pieces = scratch.Pieces;
@@ -135,7 +137,7 @@ public:
     {
       return;
     }
-    ++stats.MarkedCells;
+    ++out.Stats.MarkedCells;
 
     // Sheets: the orientation of the largest piece, and everything facing away from it.
     size_t largest = 0;
@@ -156,14 +158,14 @@ public:
     if (this->O.Mode == 0)
     {
       const int keep = sheetArea[1] > sheetArea[0] ? 1 : 0;
-      this->ProcessPatch(cellIndex, ijk, box, 0, scratch.Sheet[keep], out, stats);
+      this->ProcessPatch(ijk, box, 0, scratch.Sheet[keep], out);
       return;
     }
     for (int s = 0; s < 2; ++s)
     {
       if (!scratch.Sheet[s].empty())
       {
-        this->ProcessPatch(cellIndex, ijk, box, 0, scratch.Sheet[s], out, stats);
+        this->ProcessPatch(ijk, box, 0, scratch.Sheet[s], out);
       }
     }
   }
@@ -172,15 +174,14 @@ public:
    * One sample for a patch (pieces inside `box`, one sheet), or its subdivision. A mesh vertex
    * belongs to the base cell of its nearest grid point, and to a subcell by the half-open box.
    */
-  void ProcessPatch(std::int64_t cellIndex, const std::int64_t ijk[3], const Box& box, int level,
-    const std::vector<const Piece*>& pieces, std::vector<CellResult>& out,
-    MeshSamplerStatistics& stats) const
+  void ProcessPatch(const std::int64_t ijk[3], const Box& box, int level,
+    const std::vector<const Piece*>& pieces, BlockOutput& out) const
   {
     const std::uint64_t cellKey = this->CellKey(ijk);
     const double size = box.Hi[0] - box.Lo[0];
     double area = 0.0;
     Vec3 centroid = Vec3::Zero(), normalSum = Vec3::Zero(), vertexSum = Vec3::Zero();
-    Quadric local, lindstrom;
+    Quadric lindstrom;
     int vertexCount = 0;
     for (const Piece* p : pieces)
     {
@@ -188,17 +189,15 @@ public:
       area += p->Area;
       centroid += p->Centroid * p->Area;
       normalSum += n * p->Area;
-      local.AddPlane(n, this->M.Offset[p->Triangle], p->Area);
       bool hasVertex = false;
       for (int k = 0; k < 3; ++k)
       {
-        const Vec3 v = this->M.Corner(p->Triangle, k);
-        const bool inside = level == 0
-          ? this->M.VertexKey[static_cast<size_t>(this->M.T[3 * p->Triangle + k])] == cellKey
-          : box.Contains(v);
+        const std::int64_t id = this->M.T[3 * p->Triangle + k];
+        const bool inside = level == 0 ? this->M.VertexKey[static_cast<size_t>(id)] == cellKey
+                                       : box.Contains(this->M.P[static_cast<size_t>(id)]);
         if (inside)
         {
-          vertexSum += v;
+          vertexSum += this->M.P[static_cast<size_t>(id)];
           ++vertexCount;
           hasVertex = true;
         }
@@ -224,7 +223,7 @@ public:
       const double sine = std::sqrt(std::max(0.0, 1.0 - minCosine * minCosine));
       if (0.25 * size * sine > this->O.MaximumError)
       {
-        this->Subdivide(cellIndex, ijk, box, level, pieces, out, stats);
+        this->Subdivide(ijk, box, level, pieces, out);
         return;
       }
     }
@@ -236,15 +235,22 @@ public:
       lindstrom.Minimize(vertexSum * (1.0 / vertexCount), QuadricRankTolerance, x);
       if (level == 0)
       {
-        ++stats.VertexCells;
+        ++out.Stats.VertexCells;
       }
     }
     else if (minCosine < FlatCosine)
     {
+      // The paper's "minimise the distance to the triangles crossing the cell": the quadric of
+      // their planes, weighted by the area each has inside the cell.
+      Quadric local;
+      for (const Piece* p : pieces)
+      {
+        local.AddPlane(this->M.Normal[p->Triangle], this->M.Offset[p->Triangle], p->Area);
+      }
       local.Minimize(centroid, QuadricRankTolerance, x);
       if (level == 0)
       {
-        ++stats.CreaseCells;
+        ++out.Stats.CreaseCells;
       }
     }
     else
@@ -253,21 +259,21 @@ public:
       deferred = level == 0 && pieces.size() > 0;
       if (level == 0)
       {
-        ++stats.FlatCells;
+        ++out.Stats.FlatCells;
       }
     }
     MeshSample sample;
     this->Finish(ijk, box, level, pieces, x, normal, sample);
     if (refine && sample.Error > this->O.MaximumError)
     {
-      this->Subdivide(cellIndex, ijk, box, level, pieces, out, stats);
+      this->Subdivide(ijk, box, level, pieces, out);
       return;
     }
-    CellResult result;
-    result.Sample = sample;
-    result.Deferred = deferred;
-    result.Cell = cellIndex;
-    out.push_back(result);
+    if (deferred)
+    {
+      out.Deferred.push_back(static_cast<std::int64_t>(out.Samples.size()));
+    }
+    out.Samples.push_back(sample);
   }
 
   /// Snap x onto the patch, quantize it, and fill the sample.
@@ -390,25 +396,26 @@ public:
     }
     sample.Triangle = triangle;
     sample.Level = static_cast<std::uint8_t>(level);
-    // Deviation of the patch from the sample's tangent plane: what one flat splat misses.
+    // Deviation of the patch from the sample's tangent plane: what one flat splat misses
+    // (what the refining modes bound; uniform mode does not need it).
     double error = 0.0;
-    for (const Piece* p : pieces)
+    for (size_t i = 0; this->O.Mode != 0 && i < pieces.size(); ++i)
     {
-      for (int v = 0; v < p->Poly.N; ++v)
+      const Polygon& poly = pieces[i]->Poly;
+      for (int v = 0; v < poly.N; ++v)
       {
-        error = std::max(error, std::fabs(Dot(normal, p->Poly.V[v] - onSurface)));
+        error = std::max(error, std::fabs(Dot(normal, poly.V[v] - onSurface)));
       }
     }
     sample.Error = static_cast<float>(error);
   }
 
-  void Subdivide(std::int64_t cellIndex, const std::int64_t ijk[3], const Box& box, int level,
-    const std::vector<const Piece*>& pieces, std::vector<CellResult>& out,
-    MeshSamplerStatistics& stats) const
+  void Subdivide(const std::int64_t ijk[3], const Box& box, int level,
+    const std::vector<const Piece*>& pieces, BlockOutput& out) const
   {
     if (level == 0)
     {
-      ++stats.SubdividedCells;
+      ++out.Stats.SubdividedCells;
     }
     const Vec3 mid = box.Center();
     for (int child = 0; child < 8; ++child)
@@ -443,7 +450,7 @@ public:
       }
       if (!pointers.empty())
       {
-        this->ProcessPatch(cellIndex, ijk, sub, level + 1, pointers, out, stats);
+        this->ProcessPatch(ijk, sub, level + 1, pointers, out);
       }
     }
   }
@@ -545,65 +552,6 @@ private:
   const Mesh& M;
   const MeshSamplerOptions& O;
   const Grid& G;
-};
-
-/// Open-addressing map from a cell key to the first sample of that cell (Poisson neighbours).
-class CellTable
-{
-public:
-  void Build(const std::vector<std::uint64_t>& keys, const std::vector<std::int64_t>& values)
-  {
-    size_t capacity = 16;
-    while (capacity < 2 * keys.size())
-    {
-      capacity *= 2;
-    }
-    this->Mask = capacity - 1;
-    this->Keys.assign(capacity, InvalidKey);
-    this->Values.assign(capacity, -1);
-    for (size_t i = 0; i < keys.size(); ++i)
-    {
-      size_t h = Hash(keys[i]) & this->Mask;
-      while (this->Keys[h] != InvalidKey && this->Keys[h] != keys[i])
-      {
-        h = (h + 1) & this->Mask;
-      }
-      if (this->Keys[h] == InvalidKey)
-      {
-        this->Keys[h] = keys[i];
-        this->Values[h] = values[i];
-      }
-    }
-  }
-  std::int64_t Find(std::uint64_t key) const
-  {
-    if (this->Keys.empty())
-    {
-      return -1;
-    }
-    size_t h = Hash(key) & this->Mask;
-    while (this->Keys[h] != InvalidKey)
-    {
-      if (this->Keys[h] == key)
-      {
-        return this->Values[h];
-      }
-      h = (h + 1) & this->Mask;
-    }
-    return -1;
-  }
-
-private:
-  static size_t Hash(std::uint64_t k)
-  {
-    k ^= k >> 33;
-    k *= 0xff51afd7ed558ccdULL;
-    k ^= k >> 33;
-    return static_cast<size_t>(k);
-  }
-  std::vector<std::uint64_t> Keys;
-  std::vector<std::int64_t> Values;
-  size_t Mask = 0;
 };
 
 /// Cells a triangle overlaps, column by column along its dominant axis.
@@ -753,158 +701,208 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   });
   report(0.1);
 
-  // 1. Mark cells: (cell, triangle) incidences, sorted by cell.
-  vtkSMPThreadLocal<std::vector<Incidence>> local;
-  vtkSMPTools::For(0, nt, [&](std::int64_t begin, std::int64_t end) {
-    std::vector<Incidence>& out = local.Local();
-    for (std::int64_t t = begin; t < end; ++t)
+  // 1. Mark cells: (cell, triangle) incidences, in fixed chunks of triangles (so the order
+  // does not depend on the threads), gathered, then sorted by cell with a stable radix sort
+  // (triangles stay in increasing order within a cell).
+  constexpr std::int64_t TriangleChunk = 8192;
+  const std::int64_t chunks = (nt + TriangleChunk - 1) / TriangleChunk;
+  std::vector<std::vector<Incidence>> chunkIncidences(static_cast<size_t>(chunks));
+  vtkSMPTools::For(0, chunks, 1, [&](std::int64_t c0, std::int64_t c1) {
+    for (std::int64_t c = c0; c < c1; ++c)
     {
-      if (mesh.Area[static_cast<size_t>(t)] > 0.0)
+      std::vector<Incidence>& out = chunkIncidences[static_cast<size_t>(c)];
+      out.reserve(static_cast<size_t>(8 * TriangleChunk));
+      const std::int64_t end = std::min(nt, (c + 1) * TriangleChunk);
+      for (std::int64_t t = c * TriangleChunk; t < end; ++t)
       {
-        EnumerateTriangle(mesh, t, out);
+        if (mesh.Area[static_cast<size_t>(t)] > 0.0)
+        {
+          EnumerateTriangle(mesh, t, out);
+        }
       }
     }
   });
-  std::vector<Incidence> incidences;
+  std::vector<std::int64_t> chunkStart(static_cast<size_t>(chunks + 1), 0);
+  for (std::int64_t c = 0; c < chunks; ++c)
   {
-    size_t total = 0;
-    for (auto& v : local)
-    {
-      total += v.size();
-    }
-    incidences.reserve(total);
-    for (auto& v : local)
-    {
-      incidences.insert(incidences.end(), v.begin(), v.end());
-      std::vector<Incidence>().swap(v);
-    }
+    chunkStart[static_cast<size_t>(c + 1)] =
+      chunkStart[static_cast<size_t>(c)] + static_cast<std::int64_t>(chunkIncidences[c].size());
   }
-  vtkSMPTools::Sort(incidences.begin(), incidences.end());
+  const std::int64_t ni = chunkStart.back();
+  std::unique_ptr<Incidence[]> incidences(new Incidence[static_cast<size_t>(std::max<std::int64_t>(ni, 1))]);
+  {
+    std::unique_ptr<Incidence[]> scratch(new Incidence[static_cast<size_t>(std::max<std::int64_t>(ni, 1))]);
+    vtkSMPTools::For(0, chunks, 1, [&](std::int64_t c0, std::int64_t c1) {
+      for (std::int64_t c = c0; c < c1; ++c)
+      {
+        std::vector<Incidence>& v = chunkIncidences[static_cast<size_t>(c)];
+        std::copy(v.begin(), v.end(), scratch.get() + chunkStart[static_cast<size_t>(c)]);
+        std::vector<Incidence>().swap(v);
+      }
+    });
+    const int keyBits =
+      BitWidth(static_cast<std::uint64_t>(g.NumberOfBricks()) << LocalIndexBits);
+    std::swap(incidences, scratch);
+    RadixSort(incidences.get(), scratch.get(), ni, keyBits,
+      [](const Incidence& i) { return i.Key; });
+  }
   report(0.4);
 
-  // Cell runs.
+  // Cell runs, and the sorted keys of the cells (for the neighbour lookups of the Poisson pass).
   std::vector<std::int64_t> cellStart;
-  for (size_t i = 0; i < incidences.size(); ++i)
+  std::vector<std::uint64_t> cellKeys;
+  for (std::int64_t i = 0; i < ni; ++i)
   {
     if (i == 0 || incidences[i].Key != incidences[i - 1].Key)
     {
-      cellStart.push_back(static_cast<std::int64_t>(i));
+      cellStart.push_back(i);
+      cellKeys.push_back(incidences[i].Key);
     }
   }
   const std::int64_t numberOfCells = static_cast<std::int64_t>(cellStart.size());
-  cellStart.push_back(static_cast<std::int64_t>(incidences.size()));
+  cellStart.push_back(ni);
 
-  // 2. One representative per cell (or several), in blocks of cells.
+  // 2. One representative per cell (or several), in blocks of cells. Each cell remembers its
+  // first sample and whether that one waits for the Poisson pass.
   Sampler sampler(mesh, options);
   const std::int64_t blocks = (numberOfCells + CellBlock - 1) / CellBlock;
-  std::vector<std::vector<CellResult>> blockResults(static_cast<size_t>(blocks));
-  std::vector<MeshSamplerStatistics> blockStats(static_cast<size_t>(blocks));
+  std::vector<BlockOutput> blockOutput(static_cast<size_t>(blocks));
+  std::vector<std::int64_t> cellFirst(static_cast<size_t>(numberOfCells), -1); // block-local
   vtkSMPTools::For(0, blocks, 1, [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b)
     {
-      std::vector<CellResult>& out = blockResults[static_cast<size_t>(b)];
+      BlockOutput& out = blockOutput[static_cast<size_t>(b)];
+      out.Samples.reserve(static_cast<size_t>(CellBlock + CellBlock / 4));
       Sampler::Scratch scratch;
       const std::int64_t c1 = std::min(numberOfCells, (b + 1) * CellBlock);
       for (std::int64_t c = b * CellBlock; c < c1; ++c)
       {
-        const Incidence* begin = incidences.data() + cellStart[static_cast<size_t>(c)];
-        const Incidence* end = incidences.data() + cellStart[static_cast<size_t>(c + 1)];
+        const Incidence* begin = incidences.get() + cellStart[static_cast<size_t>(c)];
+        const Incidence* end = incidences.get() + cellStart[static_cast<size_t>(c + 1)];
         std::int64_t ijk[3];
         GridPointOfKey(g, begin->Key, ijk);
-        sampler.ProcessCell(c, ijk, begin, end, scratch, out, blockStats[static_cast<size_t>(b)]);
+        const size_t before = out.Samples.size();
+        sampler.ProcessCell(ijk, begin, end, scratch, out);
+        if (out.Samples.size() > before)
+        {
+          cellFirst[static_cast<size_t>(c)] = static_cast<std::int64_t>(before);
+        }
       }
     }
   });
-  std::vector<CellResult> results;
+  report(0.8);
+
+  // Gather the blocks; cellFirst becomes global, and deferred samples are flagged.
+  std::vector<std::int64_t> blockStart(static_cast<size_t>(blocks + 1), 0);
   MeshSamplerStatistics stats;
   for (std::int64_t b = 0; b < blocks; ++b)
   {
-    auto& r = blockResults[static_cast<size_t>(b)];
-    results.insert(results.end(), r.begin(), r.end());
-    std::vector<CellResult>().swap(r);
-    const MeshSamplerStatistics& s = blockStats[static_cast<size_t>(b)];
-    stats.MarkedCells += s.MarkedCells;
-    stats.VertexCells += s.VertexCells;
-    stats.CreaseCells += s.CreaseCells;
-    stats.FlatCells += s.FlatCells;
-    stats.SubdividedCells += s.SubdividedCells;
+    const BlockOutput& out = blockOutput[static_cast<size_t>(b)];
+    blockStart[static_cast<size_t>(b + 1)] =
+      blockStart[static_cast<size_t>(b)] + static_cast<std::int64_t>(out.Samples.size());
+    stats.MarkedCells += out.Stats.MarkedCells;
+    stats.VertexCells += out.Stats.VertexCells;
+    stats.CreaseCells += out.Stats.CreaseCells;
+    stats.FlatCells += out.Stats.FlatCells;
+    stats.SubdividedCells += out.Stats.SubdividedCells;
   }
-  stats.CellTrianglePairs = static_cast<std::int64_t>(incidences.size());
-  report(0.8);
-
-  // Poisson pass: flat cells keep away from the samples the other cells placed.
-  {
-    std::vector<std::uint64_t> keys;
-    std::vector<std::int64_t> index;
-    for (size_t i = 0; i < results.size(); ++i)
+  stats.CellTrianglePairs = ni;
+  samples.resize(static_cast<size_t>(blockStart.back()));
+  std::vector<char> isDeferred(samples.size(), 0);
+  std::vector<std::int64_t> deferredCell; // cell of each deferred sample, by sample index
+  deferredCell.assign(samples.size(), -1);
+  vtkSMPTools::For(0, blocks, 1, [&](std::int64_t b0, std::int64_t b1) {
+    for (std::int64_t b = b0; b < b1; ++b)
     {
-      if (!results[i].Deferred && results[i].Sample.Level == 0)
+      BlockOutput& out = blockOutput[static_cast<size_t>(b)];
+      const std::int64_t base = blockStart[static_cast<size_t>(b)];
+      std::copy(out.Samples.begin(), out.Samples.end(), samples.begin() + base);
+      for (std::int64_t local : out.Deferred)
       {
-        keys.push_back(g.SortKey(results[i].Sample.GridPoint));
-        index.push_back(static_cast<std::int64_t>(i));
+        isDeferred[static_cast<size_t>(base + local)] = 1;
       }
-    }
-    CellTable table;
-    table.Build(keys, index);
-    vtkSMPTools::For(0, static_cast<std::int64_t>(results.size()),
-      [&](std::int64_t begin, std::int64_t end) {
-        std::vector<Vec3> neighbours;
-        for (std::int64_t i = begin; i < end; ++i)
+      const std::int64_t c1 = std::min(numberOfCells, (b + 1) * CellBlock);
+      for (std::int64_t c = b * CellBlock; c < c1; ++c)
+      {
+        std::int64_t& first = cellFirst[static_cast<size_t>(c)];
+        if (first >= 0)
         {
-          CellResult& r = results[static_cast<size_t>(i)];
-          if (!r.Deferred)
+          first += base;
+          if (isDeferred[static_cast<size_t>(first)])
           {
-            continue;
+            deferredCell[static_cast<size_t>(first)] = c;
           }
-          const std::int64_t* ijk = r.Sample.GridPoint;
-          neighbours.clear();
-          for (int dz = -1; dz <= 1; ++dz)
+        }
+      }
+      BlockOutput().Samples.swap(out.Samples);
+    }
+  });
+
+  // Poisson pass: flat cells keep away from the samples the other cells placed. Neighbour
+  // cells are found by binary search in the sorted cell keys, within the same brick when they
+  // share it (a key differs by at most 273 there, so does the neighbour's position).
+  auto findCell = [&](std::int64_t c, std::uint64_t key) -> std::int64_t {
+    const bool sameBrick = (key >> LocalIndexBits) == (cellKeys[static_cast<size_t>(c)] >> LocalIndexBits);
+    const std::int64_t lo = sameBrick ? std::max<std::int64_t>(0, c - 273) : 0;
+    const std::int64_t hi = sameBrick ? std::min(numberOfCells, c + 274) : numberOfCells;
+    const auto it = std::lower_bound(cellKeys.begin() + lo, cellKeys.begin() + hi, key);
+    return (it != cellKeys.begin() + hi && *it == key) ? static_cast<std::int64_t>(it - cellKeys.begin()) : -1;
+  };
+  vtkSMPTools::For(0, static_cast<std::int64_t>(samples.size()),
+    [&](std::int64_t begin, std::int64_t end) {
+      std::vector<Vec3> neighbours;
+      for (std::int64_t i = begin; i < end; ++i)
+      {
+        const std::int64_t c = deferredCell[static_cast<size_t>(i)];
+        if (c < 0)
+        {
+          continue;
+        }
+        MeshSample& sample = samples[static_cast<size_t>(i)];
+        const std::int64_t* ijk = sample.GridPoint;
+        neighbours.clear();
+        for (int dz = -1; dz <= 1; ++dz)
+        {
+          for (int dy = -1; dy <= 1; ++dy)
           {
-            for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
             {
-              for (int dx = -1; dx <= 1; ++dx)
+              const std::int64_t p[3] = { ijk[0] + dx, ijk[1] + dy, ijk[2] + dz };
+              if ((dx | dy | dz) == 0 || p[0] < 0 || p[1] < 0 || p[2] < 0 ||
+                p[0] >= g.Dimensions[0] || p[1] >= g.Dimensions[1] || p[2] >= g.Dimensions[2])
               {
-                const std::int64_t p[3] = { ijk[0] + dx, ijk[1] + dy, ijk[2] + dz };
-                if ((dx | dy | dz) == 0 || p[0] < 0 || p[1] < 0 || p[2] < 0 ||
-                  p[0] >= g.Dimensions[0] || p[1] >= g.Dimensions[1] || p[2] >= g.Dimensions[2])
-                {
-                  continue;
-                }
-                // A neighbour cell farther than the largest disk cannot conflict.
-                const int d[3] = { dx, dy, dz };
-                double gap2 = 0.0;
-                for (int a = 0; a < 3; ++a)
-                {
-                  const double gap = d[a] == 0 ? 0.0 : 0.5 - d[a] * r.Sample.Offset[a];
-                  gap2 += gap * gap;
-                }
-                if (gap2 >= PoissonStart * PoissonStart)
-                {
-                  continue;
-                }
-                const std::int64_t j = table.Find(g.SortKey(p));
-                if (j >= 0)
-                {
-                  const MeshSample& s = results[static_cast<size_t>(j)].Sample;
-                  neighbours.emplace_back(static_cast<double>(s.GridPoint[0]) + s.Offset[0],
-                    static_cast<double>(s.GridPoint[1]) + s.Offset[1],
-                    static_cast<double>(s.GridPoint[2]) + s.Offset[2]);
-                }
+                continue;
+              }
+              // A neighbour cell farther than the largest disk cannot conflict.
+              const int d[3] = { dx, dy, dz };
+              double gap2 = 0.0;
+              for (int a = 0; a < 3; ++a)
+              {
+                const double gap = d[a] == 0 ? 0.0 : 0.5 - d[a] * sample.Offset[a];
+                gap2 += gap * gap;
+              }
+              if (gap2 >= PoissonStart * PoissonStart)
+              {
+                continue;
+              }
+              const std::int64_t n = findCell(c, g.SortKey(p));
+              const std::int64_t j = n >= 0 ? cellFirst[static_cast<size_t>(n)] : -1;
+              if (j >= 0 && !isDeferred[static_cast<size_t>(j)])
+              {
+                const MeshSample& s = samples[static_cast<size_t>(j)];
+                neighbours.emplace_back(static_cast<double>(s.GridPoint[0]) + s.Offset[0],
+                  static_cast<double>(s.GridPoint[1]) + s.Offset[1],
+                  static_cast<double>(s.GridPoint[2]) + s.Offset[2]);
               }
             }
           }
-          const Incidence* cb = incidences.data() + cellStart[static_cast<size_t>(r.Cell)];
-          const Incidence* ce = incidences.data() + cellStart[static_cast<size_t>(r.Cell + 1)];
-          sampler.PlaceFlatSample(ijk, cb, ce, neighbours, r.Sample);
         }
-      });
-  }
+        const Incidence* cb = incidences.get() + cellStart[static_cast<size_t>(c)];
+        const Incidence* ce = incidences.get() + cellStart[static_cast<size_t>(c + 1)];
+        sampler.PlaceFlatSample(ijk, cb, ce, neighbours, sample);
+      }
+    });
 
-  samples.resize(results.size());
-  for (size_t i = 0; i < results.size(); ++i)
-  {
-    samples[i] = results[i].Sample;
-  }
   if (statistics)
   {
     *statistics = stats;
