@@ -16,6 +16,11 @@ obuffer_add_gtest(TestRenderBunnyScan
     VTK::TestingRendering VTK::InteractionStyle
   LABELS render)
 
+obuffer_add_gtest(TestOBufferErrorMetrics
+  SOURCES TestOBufferErrorMetrics.cxx
+  LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::CommonMath VTK::CommonTransforms
+    VTK::FiltersCore VTK::FiltersGeneral VTK::FiltersSources VTK::IOGeometry)
+
 obuffer_add_gtest(TestMeshToOBuffer
   SOURCES TestMeshToOBuffer.cxx
   LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::CommonMath VTK::CommonTransforms
