@@ -238,6 +238,113 @@
          Input (multiple_input="1"), the same DataTypeDomain and InputArrayDomain as
          "O-Buffer To Points", and <ShowInMenu category="O-Buffer" />. -->
 
+    <!-- O-Buffer Error Metrics (vtkOBufferErrorMetrics). Goes into section 2b, "operations on
+         O-buffers", of plugin.xml. Its output is a plain point cloud with vertex cells (not an
+         O-buffer), so it needs no RepresentationType hint: Surface draws the vertices. -->
+    <SourceProxy name="OBufferErrorMetrics"
+                 class="vtkOBufferErrorMetrics"
+                 label="O-Buffer Error Metrics">
+      <Documentation
+        short_help="Measure how far an O-buffer is from its triangle mesh, in grid cells."
+        long_help="Distances from every sample of an O-buffer to a reference triangle mesh (accuracy), and from points spread densely over the mesh to the nearest sample (coverage and holes): mean, RMS and maximum, in grid units.">
+        Compares an O-buffer with the triangle mesh it was made from (or any reference
+        surface). Sample to mesh: for every sample, the exact distance from its decoded
+        position to the nearest triangle; the output carries it as the point array
+        SampleToMeshDistance, so the samples can be coloured by their error. Mesh to sample:
+        the distance from points spread over the whole mesh (every vertex, and the centroids
+        of a regular subdivision of every triangle, Mesh Samples Per Cell Area per grid-cell
+        area) to the nearest sample; a large maximum means the O-buffer misses part of the
+        surface, and a maximum above sqrt(3) (one cell diagonal) proves a hole. Mean, RMS and
+        maximum of both are in the field arrays SampleToMeshError and MeshToSampleError
+        (Information panel, spreadsheet view "Field Data"). Distances are in grid units: world
+        distance divided by the O-buffer's cell size (the smallest spacing when the cells are
+        not cubes). The paper's Buddha (section 8) had a mean of 0.08 and a maximum of 0.13.
+        The results are the same for any number of threads.
+      </Documentation>
+
+      <InputProperty name="Input"
+                     port_index="0"
+                     command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData" />
+        </DataTypeDomain>
+        <!-- Stands for "has the point array OBufferOffsets" (see the note at the top). -->
+        <InputArrayDomain name="obuffer_offsets"
+                          attribute_type="point"
+                          number_of_components="2,3" />
+        <Documentation>
+          The O-buffer to measure: polygonal data carrying the point array OBufferOffsets, the
+          point array OBufferLocalIndex and the OBuffer* field arrays (the output of Mesh To
+          O-Buffer, of the O-Buffer Reader, ...).
+        </Documentation>
+      </InputProperty>
+
+      <InputProperty name="Mesh"
+                     port_index="1"
+                     command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData" />
+        </DataTypeDomain>
+        <Documentation>
+          The reference surface: polygonal data whose polygons and triangle strips are the
+          mesh (triangulated when they are not triangles; vertices and lines are ignored).
+        </Documentation>
+      </InputProperty>
+
+      <DoubleVectorProperty name="MeshSamplesPerCellArea"
+                            command="SetMeshSamplesPerCellArea"
+                            number_of_elements="1"
+                            default_values="16">
+        <DoubleRangeDomain name="range" min="0.1" max="10000" />
+        <Documentation>
+          Density of the points spread over the mesh for the mesh-to-sample (coverage)
+          distances, per grid-cell area. Every triangle is cut into k x k equal sub-triangles
+          with at most 1/D cell area and edges of at most 2/sqrt(D) cells, and their centroids
+          are used, with every vertex and every centroid of a triangle, so small triangles are
+          always covered. Every point of the mesh is then within 4/(3 sqrt(D)) cells of one of
+          them (0.33 for the default 16), so the coverage maximum is found to within that
+          much. Time grows linearly with D.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="SampleToMeshMean"
+                            command="GetSampleToMeshMean"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleDoubleInformationHelper />
+        <Documentation>
+          Mean distance from the samples to the mesh in the last run, grid units. RMS and
+          maximum are in the field array SampleToMeshError.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="MeshToSampleMaximum"
+                            command="GetMeshToSampleMax"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleDoubleInformationHelper />
+        <Documentation>
+          Largest distance from the mesh to the nearest sample in the last run, grid units;
+          above sqrt(3) the O-buffer has a hole. Mean and RMS are in the field array
+          MeshToSampleError.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <Hints>
+        <ShowInMenu category="O-Buffer" />
+      </Hints>
+    </SourceProxy>
+
     <!-- ============================ 2c. conversions from O-buffers ====================== -->
 
     <SourceProxy name="OBufferToPoints"
