@@ -18,6 +18,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -177,6 +178,37 @@ void CheckPadding(const std::vector<unsigned char>& payload, std::uint64_t bits,
   }
 }
 
+/// A name from the file as an error message may show it: printable ASCII, other bytes as \xNN,
+/// at most 64 characters (a hostile name can hold 64 KiB of control characters).
+std::string Printable(const std::string& name)
+{
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (size_t i = 0; i < name.size() && i < 64; ++i)
+  {
+    const auto c = static_cast<unsigned char>(name[i]);
+    if (c >= 0x20 && c < 0x7f && c != '\\')
+    {
+      out += static_cast<char>(c);
+    }
+    else
+    {
+      out += std::string("\\x") + hex[c >> 4] + hex[c & 15];
+    }
+  }
+  return name.size() > 64 ? out + "..." : out;
+}
+
+/// A VTK array that could not allocate says so by returning false, not by throwing.
+void CheckAllocated(vtkAbstractArray* array, std::uint64_t values)
+{
+  if (static_cast<std::uint64_t>(array->GetNumberOfValues()) != values ||
+    (values > 0 && !array->GetVoidPointer(0)))
+  {
+    Fail("not enough memory for the data the file describes");
+  }
+}
+
 std::uint64_t Checked(std::uint64_t a, std::uint64_t b)
 {
   std::uint64_t r = 0;
@@ -261,6 +293,7 @@ void Parse(Input& in, vtkOBuffer* output)
   ReadSection(in, "BKEY", Checked(nb, 8), false, payload);
   vtkNew<vtkTypeInt64Array> keys;
   keys->SetNumberOfValues(static_cast<vtkIdType>(nb));
+  CheckAllocated(keys, nb);
   if (nb > 0)
   {
     std::memcpy(keys->GetPointer(0), payload.data(), payload.size());
@@ -268,6 +301,7 @@ void Parse(Input& in, vtkOBuffer* output)
   ReadSection(in, "BCNT", Checked(nb, 4), false, payload);
   vtkNew<vtkIdTypeArray> starts;
   starts->SetNumberOfValues(static_cast<vtkIdType>(nb + 1));
+  CheckAllocated(starts, nb + 1);
   std::uint64_t total = 0;
   for (std::uint64_t b = 0; b < nb; ++b)
   {
@@ -293,6 +327,7 @@ void Parse(Input& in, vtkOBuffer* output)
   ReadSection(in, "LOCI", fmt::PackedSize(n, obuffer::LocalIndexBits), false, payload);
   vtkNew<vtkUnsignedShortArray> local;
   local->SetNumberOfValues(static_cast<vtkIdType>(n));
+  CheckAllocated(local, n);
   {
     fmt::BitReader bits(payload.data(), payload.size());
     unsigned short* l = local->GetPointer(0);
@@ -312,6 +347,7 @@ void Parse(Input& in, vtkOBuffer* output)
     auto floats = vtkSmartPointer<vtkFloatArray>::New();
     floats->SetNumberOfComponents(d);
     floats->SetNumberOfTuples(static_cast<vtkIdType>(n));
+    CheckAllocated(floats, values);
     if (values > 0)
     {
       std::memcpy(floats->GetPointer(0), payload.data(), payload.size());
@@ -328,6 +364,7 @@ void Parse(Input& in, vtkOBuffer* output)
       auto bytes = vtkSmartPointer<vtkUnsignedCharArray>::New();
       bytes->SetNumberOfComponents(d);
       bytes->SetNumberOfTuples(static_cast<vtkIdType>(n));
+      CheckAllocated(bytes, values);
       unsigned char* o = bytes->GetPointer(0);
       for (std::uint64_t v = 0; v < values; ++v)
       {
@@ -340,6 +377,7 @@ void Parse(Input& in, vtkOBuffer* output)
       auto shorts = vtkSmartPointer<vtkUnsignedShortArray>::New();
       shorts->SetNumberOfComponents(d);
       shorts->SetNumberOfTuples(static_cast<vtkIdType>(n));
+      CheckAllocated(shorts, values);
       unsigned short* o = shorts->GetPointer(0);
       for (std::uint64_t v = 0; v < values; ++v)
       {
@@ -372,31 +410,32 @@ void Parse(Input& in, vtkOBuffer* output)
     const std::int32_t role = static_cast<std::int32_t>(fmt::GetU32(p + 16));
     if (!IsReadableType(type) || components < 1 || components > fmt::MaximumComponents)
     {
-      Fail("attribute '" + name + "' has an unknown type or component count");
+      Fail("attribute '" + Printable(name) + "' has an unknown type or component count");
     }
     if (tuples != n)
     {
-      Fail("attribute '" + name + "' does not have one tuple per sample");
+      Fail("attribute '" + Printable(name) + "' does not have one tuple per sample");
     }
     if (name.empty() || name.find('\0') != std::string::npos || !names.insert(name).second ||
       name == vtkOBuffer::OffsetsArrayName() || name == vtkOBuffer::LocalIndexArrayName())
     {
-      Fail("attribute name '" + name + "' is empty, repeated or reserved");
+      Fail("attribute name '" + Printable(name) + "' is empty, repeated or reserved");
     }
     if (role < -1 || role >= vtkDataSetAttributes::NUM_ATTRIBUTES)
     {
-      Fail("attribute '" + name + "' has an invalid role");
+      Fail("attribute '" + Printable(name) + "' has an invalid role");
     }
     vtkSmartPointer<vtkDataArray> array = vtk::TakeSmartPointer(vtkDataArray::CreateDataArray(type));
     const std::uint64_t bytes =
       Checked(Checked(tuples, components), static_cast<std::uint64_t>(array->GetDataTypeSize()));
     if (payload.size() != 2u + nameLength + 20u + bytes)
     {
-      Fail("attribute '" + name + "' has the wrong size");
+      Fail("attribute '" + Printable(name) + "' has the wrong size");
     }
     array->SetName(name.c_str());
     array->SetNumberOfComponents(static_cast<int>(components));
     array->SetNumberOfTuples(static_cast<vtkIdType>(tuples));
+    CheckAllocated(array, tuples * components);
     if (bytes > 0)
     {
       std::memcpy(array->GetVoidPointer(0), p + 20, static_cast<size_t>(bytes));
@@ -433,7 +472,8 @@ vtkOBufferReader::~vtkOBufferReader()
 
 void vtkOBufferReader::SetInputString(const char* data, int length)
 {
-  this->InputString.assign(data ? data : "", data ? static_cast<size_t>(length) : 0);
+  // A negative length (from a wrapped caller) reads nothing rather than past the data.
+  this->InputString.assign(data ? data : "", data && length > 0 ? static_cast<size_t>(length) : 0);
   this->Modified();
 }
 
@@ -470,18 +510,38 @@ int vtkOBufferReader::RequestData(
       vtkErrorMacro("Cannot read: " << this->LastError << ".");
       return 0;
     }
-    std::ifstream file(this->FileName, std::ios::binary | std::ios::ate);
+    std::error_code ec;
+    if (std::filesystem::is_directory(this->FileName, ec))
+    {
+      this->LastError = std::string("'") + this->FileName + "' is a directory";
+      vtkErrorMacro("Cannot read: " << this->LastError << ".");
+      return 0;
+    }
+    std::ifstream file(this->FileName, std::ios::binary);
     if (!file)
     {
       this->LastError = std::string("cannot open '") + this->FileName + "'";
       vtkErrorMacro("Cannot read: " << this->LastError << ".");
       return 0;
     }
-    const std::streamoff size = file.tellg();
-    file.seekg(0);
-    bytes.resize(static_cast<size_t>(size > 0 ? size : 0));
-    file.read(&bytes[0], static_cast<std::streamsize>(bytes.size()));
-    if (!file)
+    // Read to the end in chunks rather than trusting tellg(), which says 2^63 - 1 for a
+    // directory and 0 for /proc files and pipes.
+    try
+    {
+      std::vector<char> chunk(std::size_t(1) << 20);
+      do
+      {
+        file.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+        bytes.append(chunk.data(), static_cast<size_t>(file.gcount()));
+      } while (file);
+    }
+    catch (const std::exception&)
+    {
+      this->LastError = std::string("not enough memory to read '") + this->FileName + "'";
+      vtkErrorMacro("Cannot read: " << this->LastError << ".");
+      return 0;
+    }
+    if (file.bad() || !file.eof())
     {
       this->LastError = std::string("reading '") + this->FileName + "' failed";
       vtkErrorMacro("Cannot read: " << this->LastError << ".");
@@ -502,6 +562,10 @@ int vtkOBufferReader::RequestData(
   catch (const std::bad_alloc&)
   {
     this->LastError = "not enough memory for the data the file describes";
+  }
+  catch (const std::exception& e)
+  {
+    this->LastError = std::string("internal error while reading: ") + e.what();
   }
   if (!this->LastError.empty())
   {

@@ -8,10 +8,13 @@
 #   That build instruments the OBuffer libraries for coverage with ASan and UBSan, so every
 #   program it links runs under the sanitizers (and its Python modules do not load into a
 #   plain python3): use it for fuzzing and the C++ tests only.
+# The fuzzer and the seed maker need the data model and the IO only; the test converts real
+# point clouds too.
+set(obuffer_files_libraries
+  OBuffer::DataModel OBuffer::IO
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::zlib)
 set(obuffer_files_test_libraries
-  OBuffer::DataModel OBuffer::Filters OBuffer::IO
-  VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::FiltersSources VTK::IOPLY
-  VTK::zlib)
+  ${obuffer_files_libraries} OBuffer::Filters VTK::FiltersSources VTK::IOPLY)
 
 option(OBUFFER_BUILD_FUZZERS "Build the libFuzzer target of the .obuf reader (clang only)" OFF)
 set(obuffer_fuzzing OFF)
@@ -47,14 +50,14 @@ target_compile_definitions(TestOBufferFiles PRIVATE
   "OBUFFER_CORRUPT_DIR=\"${OBUFFER_DATA_DIR}/Corrupt\"")
 
 add_executable(MakeOBufferSeeds MakeOBufferSeeds.cxx)
-target_link_libraries(MakeOBufferSeeds PRIVATE ${obuffer_files_test_libraries})
+target_link_libraries(MakeOBufferSeeds PRIVATE ${obuffer_files_libraries})
 
 if (obuffer_fuzzing)
   add_executable(FuzzOBufferReader FuzzOBufferReader.cxx)
   target_compile_options(FuzzOBufferReader PRIVATE
     -fsanitize=fuzzer ${obuffer_sanitize} -fno-omit-frame-pointer -g)
   target_link_options(FuzzOBufferReader PRIVATE -fsanitize=fuzzer ${obuffer_sanitize})
-  target_link_libraries(FuzzOBufferReader PRIVATE ${obuffer_files_test_libraries})
+  target_link_libraries(FuzzOBufferReader PRIVATE ${obuffer_files_libraries})
 
   # ctest -L fuzz: make the seeds, then fuzz for a minute from them and the known crashers.
   set(fuzz_dir "${OBUFFER_TEMP_DIR}/FuzzOBufferReader")
@@ -65,6 +68,7 @@ if (obuffer_fuzzing)
   add_test(NAME FuzzOBufferReader.Run
     COMMAND FuzzOBufferReader -max_total_time=60 -max_len=65536 -rss_limit_mb=2048 -timeout=30
             -print_final_stats=1 "-artifact_prefix=${fuzz_dir}/artifacts/"
+            "-dict=${CMAKE_CURRENT_SOURCE_DIR}/obuf.dict"
             "${fuzz_dir}/corpus" "${fuzz_dir}/seeds" "${OBUFFER_DATA_DIR}/Corrupt")
   set_tests_properties(FuzzOBufferReader.Seeds PROPERTIES
     LABELS fuzz FIXTURES_SETUP obuffer_fuzz_dirs)

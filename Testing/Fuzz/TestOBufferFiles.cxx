@@ -625,17 +625,22 @@ TEST_P(Corrupt, BadSectionChecksums)
 TEST_P(Corrupt, TruncatedAtEveryLength)
 {
   // Every length short of the whole file: inside the header, at every section boundary, inside
-  // every section header and payload.
+  // every section header and payload. A smaller file than the fixture's, with all sections.
+  Spec spec;
+  spec.Nonuniform = true;
+  spec.Samples = 61;
+  const std::string valid = WriteToString(MakeOBuffer(spec), this->Level);
+  ASSERT_EQ(ReadFromString(valid).LastError, "");
   std::set<size_t> boundaries;
-  for (const SectionInfo& s : Sections(this->Valid))
+  for (const SectionInfo& s : Sections(valid))
   {
     boundaries.insert(s.Offset);
     boundaries.insert(s.PayloadOffset());
   }
-  ASSERT_GE(boundaries.size(), 10u);
-  for (size_t length = 0; length < this->Valid.size(); ++length)
+  ASSERT_EQ(boundaries.size(), 20u);
+  for (size_t length = 0; length < valid.size(); ++length)
   {
-    const ::testing::AssertionResult r = Refused(this->Valid.substr(0, length));
+    const ::testing::AssertionResult r = Refused(valid.substr(0, length));
     if (!r)
     {
       ADD_FAILURE() << "length " << length << ": " << r.message();
@@ -980,6 +985,20 @@ TEST_P(Corrupt, Attributes)
   }
 }
 
+TEST_P(Corrupt, HostileNamesDoNotFloodTheMessage)
+{
+  Attribute a = this->Base().GetAttribute(0);
+  a.Name = std::string(3000, '\n') + "\x01\x1b[2J";
+  a.Type = 999;
+  const ::testing::AssertionResult r = Refused(this->Base().SetAttribute(0, a).Bytes, "type");
+  ASSERT_TRUE(r);
+  const std::string why = r.message();
+  EXPECT_LT(why.size(), 400u);
+  EXPECT_TRUE(std::all_of(why.begin(), why.end(),
+    [](char c) { return static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f; }))
+    << why;
+}
+
 TEST_P(Corrupt, UnsortedOrInvalidBrickKeys)
 {
   const Buffer keys = this->Base().Payload("BKEY");
@@ -1163,6 +1182,31 @@ TEST(OBufferFiles, MissingFileOrName)
   reader->Update();
   EXPECT_NE(std::string(reader->GetLastError()).find("cannot open"), std::string::npos);
   EXPECT_TRUE(IsEmptyOutput(reader->GetOBufferOutput()));
+  // A directory opens as a stream whose tellg() is 2^63 - 1: refused, nothing allocated.
+  const long before = PeakRssKiB();
+  reader->SetFileName(OBUFFER_TEMP_DIR);
+  reader->Update();
+  EXPECT_NE(std::string(reader->GetLastError()).find("directory"), std::string::npos)
+    << reader->GetLastError();
+  EXPECT_TRUE(IsEmptyOutput(reader->GetOBufferOutput()));
+  EXPECT_LT(PeakRssKiB() - before, 64 * 1024);
+  EXPECT_EQ(vtkOBufferReader::CanReadFile(OBUFFER_TEMP_DIR), 0);
+  // An empty file, and a negative length from a wrapped caller.
+  const std::string empty = OBUFFER_TEMP_DIR "/TestOBufferFiles_empty.obuf";
+  std::ofstream(empty, std::ios::binary | std::ios::trunc).close();
+  reader->SetFileName(empty.c_str());
+  reader->Update();
+  EXPECT_NE(std::string(reader->GetLastError()).find("shorter"), std::string::npos);
+  EXPECT_TRUE(IsEmptyOutput(reader->GetOBufferOutput()));
+  std::remove(empty.c_str());
+  const std::string good = WriteToString(MakeEmptyOBuffer(3, 8), 0);
+  reader->ReadFromInputStringOn();
+  reader->SetInputString(good.data(), -1);
+  reader->Update();
+  EXPECT_NE(std::string(reader->GetLastError()).find("shorter"), std::string::npos);
+  reader->SetInputString(good.data(), static_cast<int>(good.size()));
+  reader->Update();
+  EXPECT_STREQ(reader->GetLastError(), "");
   EXPECT_EQ(vtkOBufferReader::CanReadFile(OBUFFER_TEMP_DIR "/no-such-file.obuf"), 0);
   EXPECT_EQ(vtkOBufferReader::CanReadFile(OBUFFER_DATA_DIR "/bunny_scans/bun000.ply"), 0);
   EXPECT_FALSE(errors->Messages.empty());
