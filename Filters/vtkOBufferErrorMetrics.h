@@ -12,7 +12,9 @@
  *
  * Output: the samples as a plain vtkPolyData (decoded positions in double precision, one
  * vertex cell per sample, every per-sample attribute array of the input; the O-buffer's own
- * arrays are left out, as vtkOBufferToPolyData does) with
+ * point arrays OBufferOffsets and OBufferLocalIndex are left out, as vtkOBufferToPolyData
+ * does, so the output is not an O-buffer; VTK's executive still passes the input's field
+ * arrays, the OBuffer* grid arrays among them, on to it) with
  * - point array "SampleToMeshDistance" (double): each sample's distance to the mesh;
  * - field arrays "SampleToMeshError" and "MeshToSampleError" (double, 3 components named
  *   Mean, RMS, Max, one tuple), the six numbers below.
