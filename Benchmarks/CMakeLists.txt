@@ -1,4 +1,45 @@
-# filled in below
+# The benchmark programs of the foundation issue (never part of pass/fail). Each prints one
+# JSON document to stdout; run_foundation.sh runs them and plot_foundation.py draws the plots.
+set(obuffer_benchmark_definitions "OBUFFER_DATA_DIR=\"${OBUFFER_DATA_DIR}\"")
+
+add_executable(BenchmarkPointConversion BenchmarkPointConversion.cxx)
+target_link_libraries(BenchmarkPointConversion PRIVATE
+  OBuffer::DataModel OBuffer::Filters
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::FiltersCore
+  VTK::IOGeometry VTK::IOPLY)
+target_compile_definitions(BenchmarkPointConversion PRIVATE ${obuffer_benchmark_definitions})
+
+# Not a benchmark: fingerprints of the conversion output, to show that an optimization keeps
+# it bit-identical and independent of the number of threads (see README.md).
+add_executable(CheckConversionIdentity CheckConversionIdentity.cxx)
+target_link_libraries(CheckConversionIdentity PRIVATE
+  OBuffer::DataModel OBuffer::Filters
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::FiltersCore
+  VTK::IOGeometry VTK::IOPLY)
+target_compile_definitions(CheckConversionIdentity PRIVATE ${obuffer_benchmark_definitions})
+
+# Position storage against OpenVDB Points: OpenVDB is linked here only. Debian's
+# FindOpenVDB.cmake (lib/<arch>/cmake/OpenVDB) stops with an error unless the Boost iostreams
+# CMake package (libboost-iostreams-dev) is installed, although nothing here needs it, so the
+# library is found directly: libopenvdb, its headers, and the TBB and Imath its headers use.
+find_path(OBUFFER_OPENVDB_INCLUDE_DIR openvdb/openvdb.h)
+find_library(OBUFFER_OPENVDB_LIBRARY openvdb)
+find_package(TBB CONFIG QUIET)
+find_package(Imath CONFIG QUIET)
+if (OBUFFER_OPENVDB_INCLUDE_DIR AND OBUFFER_OPENVDB_LIBRARY AND TARGET TBB::tbb AND TARGET Imath::Imath)
+  message(STATUS "OpenVDB for BenchmarkPositionStorage: ${OBUFFER_OPENVDB_LIBRARY}")
+  add_executable(BenchmarkPositionStorage BenchmarkPositionStorage.cxx)
+  target_include_directories(BenchmarkPositionStorage SYSTEM PRIVATE "${OBUFFER_OPENVDB_INCLUDE_DIR}")
+  target_link_libraries(BenchmarkPositionStorage PRIVATE
+    OBuffer::DataModel OBuffer::Filters OBuffer::IO
+    VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::FiltersCore
+    VTK::IOGeometry VTK::IOPLY VTK::zlib
+    "${OBUFFER_OPENVDB_LIBRARY}" TBB::tbb Imath::Imath)
+  target_compile_definitions(BenchmarkPositionStorage PRIVATE ${obuffer_benchmark_definitions})
+else ()
+  message(STATUS "OpenVDB (libopenvdb-dev with TBB and Imath) not found: "
+    "BenchmarkPositionStorage is not built.")
+endif ()
 
 # The mesh issue: triangle meshes to O-buffers against vtkQuadricClustering and OpenVDB's
 # meshToLevelSet (BenchmarkMeshConversion.cxx, run_mesh.sh). OpenVDB is found directly

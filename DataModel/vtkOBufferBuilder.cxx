@@ -16,21 +16,602 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <string>
+#include <type_traits>
 
 vtkStandardNewMacro(vtkOBufferBuilder);
 
 namespace
 {
-struct KeyedSample
+/**
+ * How a sample sorts. The render order is (key, id); ids are unique, so it is a total order and
+ * the same on any number of threads.
+ * - Packed: key in the high 32 bits of a uint64, id in the low 32 bits, so the value order is
+ *   the render order; used when keys and ids fit in 32 bits (a 1024^3 grid needs 30 bits of
+ *   key), and sorted in the builder's own key array, with one spare buffer.
+ * - Wide: a 64-bit key and a 64-bit id, for larger grids.
+ */
+struct Packed
 {
-  std::uint64_t Key;
-  vtkIdType Id;
-  bool operator<(const KeyedSample& o) const
+  using Element = std::uint64_t;
+  static constexpr int KeyShift = 32;
+  static std::uint64_t SortBits(Element e) { return e; }
+  static std::uint64_t Key(Element e) { return e >> 32; }
+  static vtkIdType Id(Element e) { return static_cast<vtkIdType>(e & 0xffffffffu); }
+};
+
+struct Wide
+{
+  struct Element
   {
-    return this->Key < o.Key || (this->Key == o.Key && this->Id < o.Id);
+    std::uint64_t Key;
+    std::uint64_t Id;
+  };
+  static constexpr int KeyShift = 0;
+  static std::uint64_t SortBits(const Element& e) { return e.Key; }
+  static std::uint64_t Key(const Element& e) { return e.Key; }
+  static vtkIdType Id(const Element& e) { return static_cast<vtkIdType>(e.Id); }
+  static Element Make(std::uint64_t key, vtkIdType id)
+  {
+    return Element{ key, static_cast<std::uint64_t>(id) };
   }
 };
+
+/// Number of bits of v (0 for 0).
+int BitWidth(std::uint64_t v)
+{
+  int bits = 0;
+  while (bits < 64 && (v >> bits) != 0)
+  {
+    ++bits;
+  }
+  return bits;
+}
+
+/// Chunks of the two-pass parallel loops below: a few per thread, none tiny. No result
+/// depends on it.
+vtkIdType ChunkCount(vtkIdType n)
+{
+  const vtkIdType threads = std::max(1, vtkSMPTools::GetEstimatedNumberOfThreads());
+  return std::max<vtkIdType>(1, std::min<vtkIdType>(4 * threads, n / 32768));
+}
+
+inline vtkIdType ChunkBegin(vtkIdType n, vtkIdType chunks, vtkIdType c)
+{
+  return static_cast<vtkIdType>(static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(c) /
+    static_cast<std::uint64_t>(chunks));
+}
+
+/// Run f(chunk, begin, end) on every chunk of [0, n), in parallel.
+template <typename F>
+void ForChunks(vtkIdType n, vtkIdType chunks, const F& f)
+{
+  vtkSMPTools::For(0, chunks, 1, [&](vtkIdType cb, vtkIdType ce) {
+    for (vtkIdType c = cb; c < ce; ++c)
+    {
+      f(c, ChunkBegin(n, chunks, c), ChunkBegin(n, chunks, c + 1));
+    }
+  });
+}
+
+/// Exclusive prefix sum in place; returns the total.
+vtkIdType ExclusiveScan(std::vector<vtkIdType>& v)
+{
+  vtkIdType total = 0;
+  for (vtkIdType& x : v)
+  {
+    const vtkIdType c = x;
+    x = total;
+    total += c;
+  }
+  return total;
+}
+
+/**
+ * Stable parallel LSD radix sort of data[0, n) by the keyBits bits of SortBits above KeyShift,
+ * with `spare` (n elements) as the second buffer. Digits of at most 11 bits; a digit that every
+ * element shares is skipped. Returns the buffer that holds the result; the other is free.
+ */
+template <typename Traits>
+typename Traits::Element* RadixSort(
+  typename Traits::Element* data, typename Traits::Element* spare, vtkIdType n, int keyBits)
+{
+  using Element = typename Traits::Element;
+  if (n < 2 || keyBits <= 0)
+  {
+    return data;
+  }
+  const int passes = (keyBits + 10) / 11;
+  const int digitBits = (keyBits + passes - 1) / passes;
+  const size_t radix = size_t(1) << digitBits;
+  const std::uint64_t mask = radix - 1;
+  const vtkIdType chunks = ChunkCount(n);
+  std::vector<vtkIdType> histogram(static_cast<size_t>(chunks) * radix);
+  Element* src = data;
+  Element* dst = spare;
+  for (int p = 0; p < passes; ++p)
+  {
+    const int shift = Traits::KeyShift + p * digitBits;
+    std::fill(histogram.begin(), histogram.end(), 0);
+    ForChunks(n, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
+      vtkIdType* h = histogram.data() + static_cast<size_t>(c) * radix;
+      for (vtkIdType i = b; i < e; ++i)
+      {
+        ++h[(Traits::SortBits(src[i]) >> shift) & mask];
+      }
+    });
+    // A digit that every element shares would move nothing.
+    const size_t first = static_cast<size_t>((Traits::SortBits(src[0]) >> shift) & mask);
+    vtkIdType sharing = 0;
+    for (vtkIdType c = 0; c < chunks; ++c)
+    {
+      sharing += histogram[static_cast<size_t>(c) * radix + first];
+    }
+    if (sharing == n)
+    {
+      continue;
+    }
+    // Destinations: digit-major, chunk-minor, so that equal digits keep their order.
+    vtkIdType total = 0;
+    for (size_t d = 0; d < radix; ++d)
+    {
+      for (vtkIdType c = 0; c < chunks; ++c)
+      {
+        vtkIdType& h = histogram[static_cast<size_t>(c) * radix + d];
+        const vtkIdType count = h;
+        h = total;
+        total += count;
+      }
+    }
+    ForChunks(n, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
+      vtkIdType* h = histogram.data() + static_cast<size_t>(c) * radix;
+      for (vtkIdType i = b; i < e; ++i)
+      {
+        dst[h[(Traits::SortBits(src[i]) >> shift) & mask]++] = src[i];
+      }
+    });
+    std::swap(src, dst);
+  }
+  return src;
+}
+
+/**
+ * How far ahead the gathers below ask for the tuple they will read: in render order the input
+ * ids are scattered, and without it every read waits for memory.
+ */
+constexpr vtkIdType PrefetchDistance = 32;
+
+inline void Prefetch(const void* p)
+{
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+  // Not __builtin_prefetch: GCC 12 drops it from some of the loops below. A prefetch never
+  // faults, and the compiler emits no load for the operand.
+  asm volatile("prefetcht0 %0" : : "m"(*static_cast<const char*>(p)));
+#elif defined(__GNUC__) || defined(__clang__)
+  __builtin_prefetch(p);
+#else
+  (void)p;
+#endif
+}
+
+/// dst[j] = src[id(j)] for tuples of Bytes bytes, in parallel.
+template <size_t Bytes, typename IdOf>
+void GatherFixed(const unsigned char* src, unsigned char* dst, vtkIdType m, const IdOf& id)
+{
+  vtkSMPTools::For(0, m, [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType j = b; j < e; ++j)
+    {
+      if (j + PrefetchDistance < e)
+      {
+        Prefetch(src + static_cast<size_t>(id(j + PrefetchDistance)) * Bytes);
+      }
+      std::memcpy(
+        dst + static_cast<size_t>(j) * Bytes, src + static_cast<size_t>(id(j)) * Bytes, Bytes);
+    }
+  });
+}
+
+template <typename IdOf>
+void GatherTuples(
+  const unsigned char* src, unsigned char* dst, size_t bytes, vtkIdType m, const IdOf& id)
+{
+  switch (bytes)
+  {
+    case 1:
+      return GatherFixed<1>(src, dst, m, id);
+    case 2:
+      return GatherFixed<2>(src, dst, m, id);
+    case 3:
+      return GatherFixed<3>(src, dst, m, id);
+    case 4:
+      return GatherFixed<4>(src, dst, m, id);
+    case 6:
+      return GatherFixed<6>(src, dst, m, id);
+    case 8:
+      return GatherFixed<8>(src, dst, m, id);
+    case 12:
+      return GatherFixed<12>(src, dst, m, id);
+    case 16:
+      return GatherFixed<16>(src, dst, m, id);
+    case 24:
+      return GatherFixed<24>(src, dst, m, id);
+    default:
+      vtkSMPTools::For(0, m, [&](vtkIdType b, vtkIdType e) {
+        for (vtkIdType j = b; j < e; ++j)
+        {
+          std::memcpy(dst + static_cast<size_t>(j) * bytes,
+            src + static_cast<size_t>(id(j)) * bytes, bytes);
+        }
+      });
+  }
+}
+
+/// Everything Finalize needs from the builder.
+struct BuildInput
+{
+  const obuffer::Grid* Grid;
+  std::vector<std::uint64_t>* Keys; // consumed: the packed sort reuses it as a buffer
+  const std::vector<std::uint16_t>* Quantized;
+  const std::vector<float>* FloatOffsets;
+  int CellRule;
+  vtkDataArray* Priority;
+  vtkPointData* SampleData;
+};
+
+/**
+ * Sort the valid samples into render order, keep one per cell unless the rule is KEEP_ALL, and
+ * store the render form and the reordered attributes in `output`. Every step runs in parallel
+ * and gives the same result on any number of threads: the sort is a stable sort of elements
+ * made in id order, and every other step writes each output element from its own inputs.
+ */
+template <typename Traits>
+bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
+{
+  using Element = typename Traits::Element;
+  const obuffer::Grid& g = *in.Grid;
+  const int d = g.Dimension;
+  std::vector<std::uint64_t>& keys = *in.Keys;
+  const vtkIdType n = static_cast<vtkIdType>(keys.size());
+
+  // 1. Count the valid samples and find the largest key.
+  vtkIdType chunks = ChunkCount(n);
+  std::vector<vtkIdType> counts(static_cast<size_t>(chunks));
+  std::vector<std::uint64_t> largest(static_cast<size_t>(chunks), 0);
+  ForChunks(n, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
+    vtkIdType count = 0;
+    std::uint64_t top = 0;
+    for (vtkIdType i = b; i < e; ++i)
+    {
+      if (keys[i] != obuffer::InvalidKey)
+      {
+        ++count;
+        top = std::max(top, keys[i]);
+      }
+    }
+    counts[c] = count;
+    largest[c] = top;
+  });
+  const vtkIdType valid = ExclusiveScan(counts);
+  const std::uint64_t topKey = *std::max_element(largest.begin(), largest.end());
+
+  // 2. The elements to sort, in id order, and a spare buffer (neither is touched beforehand:
+  //    fresh pages are filled by the parallel loops).
+  std::unique_ptr<Element[]> own;
+  std::unique_ptr<Element[]> spare;
+  Element* data = nullptr;
+  vtkIdType count = 0;
+  int keyBits = 0;
+  if constexpr (std::is_same<Traits, Packed>::value)
+  {
+    // In place in the builder's keys; invalid samples get a key above every valid one, so
+    // that they sort last.
+    keyBits = BitWidth(topKey + 1);
+    const std::uint64_t sentinel = (std::uint64_t(1) << keyBits) - 1;
+    data = keys.data();
+    count = n;
+    vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
+      for (vtkIdType i = b; i < e; ++i)
+      {
+        const std::uint64_t k = keys[i] == obuffer::InvalidKey ? sentinel : keys[i];
+        keys[i] = (k << 32) | static_cast<std::uint64_t>(i);
+      }
+    });
+  }
+  else
+  {
+    keyBits = BitWidth(topKey);
+    own.reset(new Element[static_cast<size_t>(std::max<vtkIdType>(valid, 1))]);
+    data = own.get();
+    count = valid;
+    ForChunks(n, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
+      Element* out = data + counts[c];
+      for (vtkIdType i = b; i < e; ++i)
+      {
+        if (keys[i] != obuffer::InvalidKey)
+        {
+          *out++ = Traits::Make(keys[i], i);
+        }
+      }
+    });
+  }
+  spare.reset(new Element[static_cast<size_t>(std::max<vtkIdType>(count, 1))]);
+
+  // 3. Sort; the valid samples come first.
+  Element* sorted = RadixSort<Traits>(data, spare.get(), count, keyBits);
+  Element* other = sorted == data ? spare.get() : data;
+  vtkIdType m = valid;
+
+  // 4. One sample per cell, unless every sample is kept; the kept ones go to the other buffer.
+  if (in.CellRule != vtkOBufferBuilder::KEEP_ALL && valid > 0)
+  {
+    const std::vector<std::uint16_t>& quantized = *in.Quantized;
+    const std::vector<float>& floatOffsets = *in.FloatOffsets;
+    // Squared distance of a sample to its grid point. Quantized offsets decode to
+    // (2q + 1 - L) / 2L with L = 2^bits levels, so the squared distance is an integer over 4L^2
+    // and comparing the integers is exactly comparing the decoded distances (which are exact
+    // in double, too). Float offsets compare in double.
+    const std::int64_t levels = std::int64_t(1) << g.BitsPerAxis;
+    auto distance2 = [&](vtkIdType id) {
+      const size_t v = static_cast<size_t>(id) * d;
+      if (g.BitsPerAxis > 0)
+      {
+        std::int64_t r2 = 0;
+        for (int a = 0; a < d; ++a)
+        {
+          const std::int64_t k = 2 * static_cast<std::int64_t>(quantized[v + a]) + 1 - levels;
+          r2 += k * k;
+        }
+        return static_cast<double>(r2);
+      }
+      double r2 = 0.0;
+      for (int a = 0; a < d; ++a)
+      {
+        const double o = floatOffsets[v + a];
+        r2 += o * o;
+      }
+      return r2;
+    };
+    auto keyOf = [&](vtkIdType s) { return Traits::Key(sorted[s]); };
+    // A run of equal keys belongs to the chunk where it starts.
+    chunks = ChunkCount(valid);
+    counts.assign(static_cast<size_t>(chunks), 0);
+    ForChunks(valid, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
+      vtkIdType runs = 0;
+      for (vtkIdType s = b; s < e; ++s)
+      {
+        runs += (s == 0 || keyOf(s) != keyOf(s - 1)) ? 1 : 0;
+      }
+      counts[c] = runs;
+    });
+    m = ExclusiveScan(counts);
+    vtkDataArray* priority = in.Priority;
+    const std::uint16_t* q = quantized.data();
+    const float* f = floatOffsets.data();
+    auto prefetch = [&](vtkIdType s) {
+      if (s < valid)
+      {
+        const size_t v = static_cast<size_t>(Traits::Id(sorted[s])) * d;
+        if (g.BitsPerAxis > 0)
+        {
+          Prefetch(q + v);
+        }
+        else
+        {
+          Prefetch(f + v);
+        }
+      }
+    };
+    ForChunks(valid, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
+      Element* out = other + counts[c];
+      vtkIdType s = b;
+      while (s < e && s > 0 && keyOf(s) == keyOf(s - 1))
+      {
+        ++s; // this run started in an earlier chunk
+      }
+      while (s < e)
+      {
+        prefetch(s + PrefetchDistance);
+        vtkIdType best = s;
+        vtkIdType bestId = Traits::Id(sorted[s]);
+        double bestDistance = -1.0; // not computed yet
+        double bestPriority = 0.0;
+        bool hasBestPriority = false;
+        vtkIdType r = s + 1;
+        for (; r < valid && keyOf(r) == keyOf(s); ++r)
+        {
+          prefetch(r + PrefetchDistance);
+          const vtkIdType a = Traits::Id(sorted[r]);
+          if (priority)
+          {
+            const double pa = priority->GetComponent(a, 0);
+            if (!hasBestPriority)
+            {
+              bestPriority = priority->GetComponent(bestId, 0);
+              hasBestPriority = true;
+            }
+            if (pa != bestPriority)
+            {
+              if (pa > bestPriority)
+              {
+                best = r;
+                bestId = a;
+                bestPriority = pa;
+                bestDistance = -1.0;
+              }
+              continue;
+            }
+          }
+          const double da = distance2(a);
+          if (bestDistance < 0.0)
+          {
+            bestDistance = distance2(bestId);
+          }
+          if (da < bestDistance)
+          {
+            best = r; // equal distance keeps the earlier, lower id; equal priority stays
+            bestId = a;
+            bestDistance = da;
+          }
+        }
+        *out++ = sorted[best];
+        s = r;
+      }
+    });
+    sorted = other;
+  }
+  auto idOf = [sorted](vtkIdType j) { return Traits::Id(sorted[j]); };
+  auto brickOf = [sorted](vtkIdType j) { return Traits::Key(sorted[j]) >> obuffer::LocalIndexBits; };
+
+  // 5. Local indices.
+  vtkNew<vtkUnsignedShortArray> local;
+  local->SetNumberOfTuples(m);
+  unsigned short* l = local->GetPointer(0);
+  vtkSMPTools::For(0, m, [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType j = b; j < e; ++j)
+    {
+      l[j] = static_cast<unsigned short>(Traits::Key(sorted[j]) & obuffer::LocalIndexMask);
+    }
+  });
+
+  // 6. Brick table: an entry where the brick changes.
+  chunks = ChunkCount(m);
+  counts.assign(static_cast<size_t>(chunks), 0);
+  ForChunks(m, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
+    vtkIdType starts = 0;
+    for (vtkIdType j = b; j < e; ++j)
+    {
+      starts += (j == 0 || brickOf(j) != brickOf(j - 1)) ? 1 : 0;
+    }
+    counts[c] = starts;
+  });
+  const vtkIdType nb = ExclusiveScan(counts);
+  vtkNew<vtkTypeInt64Array> brickKeys;
+  brickKeys->SetNumberOfTuples(nb);
+  vtkNew<vtkIdTypeArray> brickStarts;
+  brickStarts->SetNumberOfTuples(nb + 1);
+  vtkTypeInt64* bk = brickKeys->GetPointer(0);
+  vtkIdType* bs = brickStarts->GetPointer(0);
+  ForChunks(m, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
+    vtkIdType k = counts[c];
+    for (vtkIdType j = b; j < e; ++j)
+    {
+      if (j == 0 || brickOf(j) != brickOf(j - 1))
+      {
+        bk[k] = static_cast<vtkTypeInt64>(brickOf(j));
+        bs[k] = j;
+        ++k;
+      }
+    }
+  });
+  bs[nb] = m;
+
+  // 7. Offsets in render order.
+  vtkSmartPointer<vtkDataArray> offsets;
+  if (g.BitsPerAxis == 0)
+  {
+    auto floats = vtkSmartPointer<vtkFloatArray>::New();
+    floats->SetNumberOfComponents(d);
+    floats->SetNumberOfTuples(m);
+    if (m > 0)
+    {
+      GatherTuples(reinterpret_cast<const unsigned char*>(in.FloatOffsets->data()),
+        reinterpret_cast<unsigned char*>(floats->GetPointer(0)), sizeof(float) * d, m, idOf);
+    }
+    offsets = floats;
+  }
+  else if (g.BitsPerAxis <= 8)
+  {
+    auto bytes = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    bytes->SetNumberOfComponents(d);
+    bytes->SetNumberOfTuples(m);
+    const std::uint16_t* q = in.Quantized->data();
+    unsigned char* o = bytes->GetPointer(0);
+    vtkSMPTools::For(0, m, [&](vtkIdType b, vtkIdType e) {
+      for (vtkIdType j = b; j < e; ++j)
+      {
+        if (j + PrefetchDistance < e)
+        {
+          Prefetch(q + static_cast<size_t>(idOf(j + PrefetchDistance)) * d);
+        }
+        const std::uint16_t* src = q + static_cast<size_t>(idOf(j)) * d;
+        for (int a = 0; a < d; ++a)
+        {
+          o[static_cast<size_t>(j) * d + a] = static_cast<unsigned char>(src[a]);
+        }
+      }
+    });
+    offsets = bytes;
+  }
+  else
+  {
+    auto shorts = vtkSmartPointer<vtkUnsignedShortArray>::New();
+    shorts->SetNumberOfComponents(d);
+    shorts->SetNumberOfTuples(m);
+    if (m > 0)
+    {
+      GatherTuples(reinterpret_cast<const unsigned char*>(in.Quantized->data()),
+        reinterpret_cast<unsigned char*>(shorts->GetPointer(0)), sizeof(std::uint16_t) * d, m,
+        idOf);
+    }
+    offsets = shorts;
+  }
+
+  // 8. Attributes in render order; active attributes keep their roles.
+  vtkPointData* inPD = in.SampleData;
+  vtkPointData* outPD = output->GetPointData();
+  vtkSmartPointer<vtkIdList> ids; // only for arrays without a plain contiguous layout
+  for (int i = 0; i < inPD->GetNumberOfArrays(); ++i)
+  {
+    vtkAbstractArray* a = inPD->GetAbstractArray(i);
+    vtkSmartPointer<vtkAbstractArray> out = vtk::TakeSmartPointer(a->NewInstance());
+    out->SetName(a->GetName());
+    out->SetNumberOfComponents(a->GetNumberOfComponents());
+    out->SetNumberOfTuples(m);
+    if (a->GetArrayType() == vtkAbstractArray::AoSDataArrayTemplate &&
+      out->GetArrayType() == vtkAbstractArray::AoSDataArrayTemplate && a->GetDataTypeSize() > 0)
+    {
+      const size_t tupleBytes = static_cast<size_t>(a->GetDataTypeSize()) *
+        static_cast<size_t>(a->GetNumberOfComponents());
+      if (m > 0 && tupleBytes > 0)
+      {
+        GatherTuples(static_cast<const unsigned char*>(a->GetVoidPointer(0)),
+          static_cast<unsigned char*>(out->GetVoidPointer(0)), tupleBytes, m, idOf);
+      }
+      out->Modified();
+    }
+    else
+    {
+      if (!ids)
+      {
+        ids = vtkSmartPointer<vtkIdList>::New();
+        ids->SetNumberOfIds(m);
+        vtkIdType* p = ids->GetPointer(0);
+        vtkSMPTools::For(0, m, [&](vtkIdType b, vtkIdType e) {
+          for (vtkIdType j = b; j < e; ++j)
+          {
+            p[j] = idOf(j);
+          }
+        });
+      }
+      a->GetTuples(ids, out);
+    }
+    outPD->AddArray(out);
+  }
+  for (int t = 0; t < vtkDataSetAttributes::NUM_ATTRIBUTES; ++t)
+  {
+    vtkAbstractArray* active = inPD->GetAbstractAttribute(t);
+    if (active && active->GetName())
+    {
+      outPD->SetActiveAttribute(active->GetName(), t);
+    }
+  }
+  // The sort buffers go before the structure is checked.
+  own.reset();
+  spare.reset();
+  return output->SetStructure(g, offsets, local, brickKeys, brickStarts, &why);
+}
 } // namespace
 
 vtkOBufferBuilder::vtkOBufferBuilder()
@@ -215,7 +796,6 @@ bool vtkOBufferBuilder::Finalize(vtkOBuffer* output)
     return false;
   }
   const obuffer::Grid& g = *this->Grid;
-  const int d = g.Dimension;
   const vtkIdType n = this->GetNumberOfSamples();
   vtkPointData* inPD = this->SampleData;
   for (int i = 0; i < inPD->GetNumberOfArrays(); ++i)
@@ -239,163 +819,22 @@ bool vtkOBufferBuilder::Finalize(vtkOBuffer* output)
     }
   }
 
-  // Sort (key, id): ids are unique, so the order is total and the same on any thread count.
-  std::vector<KeyedSample> sorted;
-  sorted.reserve(static_cast<size_t>(n));
-  for (vtkIdType i = 0; i < n; ++i)
-  {
-    if (this->Keys[i] != obuffer::InvalidKey)
-    {
-      sorted.push_back({ this->Keys[i], i });
-    }
-  }
-  vtkSMPTools::Sort(sorted.begin(), sorted.end());
-
-  auto distance2 = [&](vtkIdType id) {
-    double r2 = 0.0;
-    for (int a = 0; a < d; ++a)
-    {
-      const double o = g.BitsPerAxis > 0
-        ? obuffer::DequantizeOffset(this->Quantized[static_cast<size_t>(id) * d + a], g.BitsPerAxis)
-        : this->FloatOffsets[static_cast<size_t>(id) * d + a];
-      r2 += o * o;
-    }
-    return r2;
-  };
-
-  // The samples kept, in render order.
-  std::vector<size_t> kept;
-  kept.reserve(sorted.size());
-  if (this->CellRule == KEEP_ALL)
-  {
-    for (size_t s = 0; s < sorted.size(); ++s)
-    {
-      kept.push_back(s);
-    }
-  }
-  else
-  {
-    for (size_t s = 0; s < sorted.size();)
-    {
-      size_t best = s;
-      size_t e = s + 1;
-      for (; e < sorted.size() && sorted[e].Key == sorted[s].Key; ++e)
-      {
-        const vtkIdType a = sorted[e].Id;
-        const vtkIdType b = sorted[best].Id;
-        if (priority)
-        {
-          const double pa = priority->GetComponent(a, 0);
-          const double pb = priority->GetComponent(b, 0);
-          if (pa != pb)
-          {
-            if (pa > pb)
-            {
-              best = e;
-            }
-            continue;
-          }
-        }
-        if (distance2(a) < distance2(b))
-        {
-          best = e; // equal distance keeps the earlier, lower id
-        }
-      }
-      kept.push_back(best);
-      s = e;
-    }
-  }
-  const vtkIdType m = static_cast<vtkIdType>(kept.size());
-
-  // Encoded arrays of the render form.
-  vtkNew<vtkUnsignedShortArray> local;
-  local->SetNumberOfTuples(m);
-  vtkNew<vtkTypeInt64Array> brickKeys;
-  vtkNew<vtkIdTypeArray> brickStarts;
-  vtkSmartPointer<vtkDataArray> offsets;
-  if (g.BitsPerAxis == 0)
-  {
-    offsets = vtkSmartPointer<vtkFloatArray>::New();
-  }
-  else if (g.BitsPerAxis <= 8)
-  {
-    offsets = vtkSmartPointer<vtkUnsignedCharArray>::New();
-  }
-  else
-  {
-    offsets = vtkSmartPointer<vtkUnsignedShortArray>::New();
-  }
-  offsets->SetNumberOfComponents(d);
-  offsets->SetNumberOfTuples(m);
-  vtkNew<vtkIdList> ids;
-  ids->SetNumberOfIds(m);
-
-  std::uint64_t lastBrick = obuffer::InvalidKey;
-  for (vtkIdType j = 0; j < m; ++j)
-  {
-    const KeyedSample& ks = sorted[kept[j]];
-    const std::uint64_t brick = ks.Key >> obuffer::LocalIndexBits;
-    if (brick != lastBrick)
-    {
-      brickKeys->InsertNextValue(static_cast<std::int64_t>(brick));
-      brickStarts->InsertNextValue(j);
-      lastBrick = brick;
-    }
-    local->SetValue(j, static_cast<unsigned short>(ks.Key & obuffer::LocalIndexMask));
-    ids->SetId(j, ks.Id);
-  }
-  brickStarts->InsertNextValue(m);
-
-  void* raw = offsets->GetVoidPointer(0);
-  vtkSMPTools::For(0, m, [&](vtkIdType begin, vtkIdType end) {
-    for (vtkIdType j = begin; j < end; ++j)
-    {
-      const size_t src = static_cast<size_t>(ids->GetId(j)) * d;
-      for (int a = 0; a < d; ++a)
-      {
-        const size_t dst = static_cast<size_t>(j) * d + a;
-        if (g.BitsPerAxis == 0)
-        {
-          static_cast<float*>(raw)[dst] = this->FloatOffsets[src + a];
-        }
-        else if (g.BitsPerAxis <= 8)
-        {
-          static_cast<unsigned char*>(raw)[dst] =
-            static_cast<unsigned char>(this->Quantized[src + a]);
-        }
-        else
-        {
-          static_cast<unsigned short*>(raw)[dst] = this->Quantized[src + a];
-        }
-      }
-    }
-  });
-
-  // Attributes, reordered with the samples; active attributes keep their roles.
-  vtkPointData* outPD = output->GetPointData();
-  for (int i = 0; i < inPD->GetNumberOfArrays(); ++i)
-  {
-    vtkAbstractArray* in = inPD->GetAbstractArray(i);
-    vtkSmartPointer<vtkAbstractArray> out = vtk::TakeSmartPointer(in->NewInstance());
-    out->SetName(in->GetName());
-    out->SetNumberOfComponents(in->GetNumberOfComponents());
-    out->SetNumberOfTuples(m);
-    in->GetTuples(ids, out);
-    outPD->AddArray(out);
-  }
-  for (int t = 0; t < vtkDataSetAttributes::NUM_ATTRIBUTES; ++t)
-  {
-    vtkAbstractArray* active = inPD->GetAbstractAttribute(t);
-    if (active && active->GetName())
-    {
-      outPD->SetActiveAttribute(active->GetName(), t);
-    }
-  }
-
+  // Packed 32-bit keys and ids when they fit (keys below 2^32 - 1, so that invalid samples can
+  // take a key above them all): half the memory traffic of the wide form.
+  const std::uint64_t largestKey =
+    ((static_cast<std::uint64_t>(g.NumberOfBricks()) - 1) << obuffer::LocalIndexBits) |
+    obuffer::LocalIndexMask;
+  const BuildInput in{ this->Grid, &this->Keys, &this->Quantized, &this->FloatOffsets,
+    this->CellRule, priority, inPD };
   std::string why;
-  if (!output->SetStructure(g, offsets, local, brickKeys, brickStarts, &why))
+  const bool ok = largestKey < 0xffffffffull && n <= 0xffffffffll
+    ? BuildRenderForm<Packed>(in, output, why)
+    : BuildRenderForm<Wide>(in, output, why);
+  if (!ok)
   {
     vtkErrorMacro("Internal error, the render form is inconsistent: " << why);
+    output->Initialize();
+    this->Reset();
     return false;
   }
   this->Reset();
