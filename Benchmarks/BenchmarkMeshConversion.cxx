@@ -595,6 +595,7 @@ struct Method
   Timing Wall;
   Timing Cpu;
   Summary Result;
+  std::string Failure; // what a run threw (std::bad_alloc, ...); the method stops there
 };
 
 /// One untimed warm-up round, then `runs` rounds, each starting with a different method.
@@ -606,12 +607,28 @@ void MeasureInterleaved(std::vector<Method>& methods, int runs)
     for (size_t k = 0; k < count; ++k)
     {
       Method& m = methods[(k + static_cast<size_t>(round + 1)) % count];
-      m.Prepare();
-      const double c0 = CpuSeconds();
-      const double t0 = WallSeconds();
-      m.Run();
-      const double wall = WallSeconds() - t0;
-      const double cpu = CpuSeconds() - c0;
+      if (!m.Failure.empty())
+      {
+        continue;
+      }
+      double wall = 0.0, cpu = 0.0;
+      try
+      {
+        m.Prepare();
+        const double c0 = CpuSeconds();
+        const double t0 = WallSeconds();
+        m.Run();
+        wall = WallSeconds() - t0;
+        cpu = CpuSeconds() - c0;
+      }
+      catch (const std::exception& e)
+      {
+        m.Failure = e.what();
+        m.Wall.Seconds.clear();
+        m.Cpu.Seconds.clear();
+        std::cerr << "[mesh] " << m.Name << " failed: " << m.Failure << std::endl;
+        continue;
+      }
       if (round >= 0)
       {
         m.Wall.Seconds.push_back(wall);
@@ -635,7 +652,14 @@ void MeasureAndDescribe(Json& json, std::vector<Method>& methods, int runs)
     json.Value("method", m.Name);
     WriteTiming(json, "time", m.Wall);
     WriteTiming(json, "cpu_time", m.Cpu);
-    m.Describe(json, m.Result);
+    if (m.Failure.empty())
+    {
+      m.Describe(json, m.Result);
+    }
+    else
+    {
+      json.Value("failed", m.Failure);
+    }
     json.EndObject();
   }
 }
@@ -1125,6 +1149,10 @@ int main(int argc, char* argv[])
           json.Value("bits_per_axis", o.Bits);
           for (size_t j = ourCount; j < methods.size(); ++j)
           {
+            if (!methods[j].Failure.empty() || !o.Failure.empty())
+            {
+              continue;
+            }
             ratioByKey[std::make_tuple(name, resolution, o.Bits, methods[j].Name)] =
               WriteRatio(json, "vs_" + methods[j].Name, o, methods[j]);
           }
