@@ -402,6 +402,12 @@ void Parse(Input& in, vtkOBuffer* output)
     {
       Fail("an attribute section is too short for its name");
     }
+    if (nameLength > fmt::MaximumNameLength)
+    {
+      // The writer skips such arrays, so a file with one would not survive a rewrite.
+      Fail("an attribute name is longer than " + std::to_string(fmt::MaximumNameLength) +
+        " bytes");
+    }
     const std::string name(reinterpret_cast<const char*>(payload.data() + 2), nameLength);
     const unsigned char* p = payload.data() + 2 + nameLength;
     const int type = static_cast<int>(fmt::GetU32(p));

@@ -999,6 +999,24 @@ TEST_P(Corrupt, HostileNamesDoNotFloodTheMessage)
     << why;
 }
 
+TEST_P(Corrupt, NamesTheWriterCannotWrite)
+{
+  // The longest name the format allows round trips; one byte more is refused (the writer would
+  // skip such an array, so the file would not survive a rewrite).
+  Attribute a = this->Base().GetAttribute(0);
+  a.Name = std::string(fmt::MaximumNameLength, 'n');
+  const std::string longest = this->Base().SetAttribute(0, a).Bytes;
+  const ReadResult read = ReadFromString(longest);
+  ASSERT_EQ(read.LastError, "");
+  ASSERT_TRUE(read.Output->GetPointData()->GetAbstractArray(a.Name.c_str()));
+  const std::string rewritten = WriteToString(read.Output, 0);
+  const ReadResult again = ReadFromString(rewritten);
+  ASSERT_EQ(again.LastError, "");
+  EXPECT_TRUE(SameOBuffer(read.Output, again.Output));
+  a.Name += "n";
+  EXPECT_TRUE(Refused(this->Base().SetAttribute(0, a).Bytes, "longer"));
+}
+
 TEST_P(Corrupt, UnsortedOrInvalidBrickKeys)
 {
   const Buffer keys = this->Base().Payload("BKEY");
