@@ -69,7 +69,7 @@ vtk_module_find_modules(obuffer_module_files "${CMAKE_CURRENT_SOURCE_DIR}")
 list(FILTER obuffer_module_files EXCLUDE REGEX "/(Plugin|Testing|build[^/]*)/")
 vtk_module_scan(
   MODULE_FILES        ${obuffer_module_files}
-  REQUEST_MODULES     OBuffer::DataModel OBuffer::Filters OBuffer::IO
+  REQUEST_MODULES     OBuffer::DataModel OBuffer::Filters OBuffer::IO OBuffer::Rendering
   PROVIDES_MODULES    obuffer_modules
   WANT_BY_DEFAULT     ON
   ENABLE_TESTS        OFF)

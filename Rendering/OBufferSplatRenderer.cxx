@@ -1,0 +1,612 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "OBufferSplatRenderer.h"
+
+#include "vtkSMPTools.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+
+namespace obuffer
+{
+namespace
+{
+using Vec4 = std::array<double, 4>;
+
+inline Vec4 Add(const Vec4& a, const Vec4& b)
+{
+  return { a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3] };
+}
+inline Vec4 Scale(const Vec4& a, double s)
+{
+  return { a[0] * s, a[1] * s, a[2] * s, a[3] * s };
+}
+
+/// exp(-x/2) for x = d^2 / sigma^2 in [0, 4], tabulated (the footprint ends at 2 sigma).
+struct GaussianTable
+{
+  static constexpr int Size = 1024;
+  float Value[Size + 1];
+  GaussianTable()
+  {
+    for (int i = 0; i <= Size; ++i)
+    {
+      Value[i] = static_cast<float>(std::exp(-0.5 * 4.0 * i / Size));
+    }
+  }
+  float operator()(double x) const
+  {
+    const int i = static_cast<int>(x * (Size / 4.0));
+    return i > Size ? 0.0f : Value[i];
+  }
+};
+const GaussianTable Gauss;
+
+/// A visible brick of the current frame.
+struct FrameBrick
+{
+  std::int64_t Index;
+  double SortKey;
+  int YMin, YMax; // screen rows it may touch
+  std::int64_t Corner[3];
+};
+
+/// Front-to-back order of the 'edge' cells of one axis of a brick starting at grid index g0,
+/// for an eye at grid coordinate e (perspective) or a view direction component d (parallel).
+void AxisOrder(std::int64_t g0, int edge, bool parallel, double e, double d, int* order)
+{
+  if (parallel)
+  {
+    for (int i = 0; i < edge; ++i)
+    {
+      order[i] = d >= 0 ? i : edge - 1 - i;
+    }
+    return;
+  }
+  // Outward from the eye: by |g0 + i - e|, ties to the lower index.
+  std::iota(order, order + edge, 0);
+  std::stable_sort(order, order + edge, [&](int a, int b) {
+    return std::fabs(static_cast<double>(g0 + a) - e) < std::fabs(static_cast<double>(g0 + b) - e);
+  });
+}
+
+class Renderer
+{
+public:
+  Renderer(const SplatInput& in, const SplatCamera& cam, const SplatOptions& opt, float* rgba)
+    : In(in)
+    , Cam(cam)
+    , Opt(opt)
+    , Image(rgba)
+    , Threshold(static_cast<float>(opt.OpaqueThreshold))
+  {
+    const Grid& g = in.BaseGrid;
+    const double* m = cam.WorldToClip;
+    this->Origin = { m[0] * g.Origin[0] + m[1] * g.Origin[1] + m[2] * g.Origin[2] + m[3],
+      m[4] * g.Origin[0] + m[5] * g.Origin[1] + m[6] * g.Origin[2] + m[7],
+      m[8] * g.Origin[0] + m[9] * g.Origin[1] + m[10] * g.Origin[2] + m[11],
+      m[12] * g.Origin[0] + m[13] * g.Origin[1] + m[14] * g.Origin[2] + m[15] };
+    for (int a = 0; a < 3; ++a)
+    {
+      this->Step[a] = { m[a] * g.Spacing[a], m[4 + a] * g.Spacing[a], m[8 + a] * g.Spacing[a],
+        m[12 + a] * g.Spacing[a] };
+    }
+    // Equation 2's tables: the clip-space displacement of every quantized offset level.
+    if (g.BitsPerAxis > 0)
+    {
+      const int levels = 1 << g.BitsPerAxis;
+      for (int a = 0; a < 3; ++a)
+      {
+        this->Table[a].resize(static_cast<size_t>(levels));
+        for (int q = 0; q < levels; ++q)
+        {
+          this->Table[a][static_cast<size_t>(q)] =
+            Scale(this->Step[a], DequantizeOffset(static_cast<std::uint32_t>(q), g.BitsPerAxis));
+        }
+      }
+    }
+    // Pixels per world unit at w = 1, along x and y (square pixels assumed: the larger).
+    const double sx = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]) * 0.5 * cam.Width;
+    const double sy = std::sqrt(m[4] * m[4] + m[5] * m[5] + m[6] * m[6]) * 0.5 * cam.Height;
+    // Volume samples: a kernel whose integral is the cell's volume to the power 2/3 (the
+    // mapper corrects the opacity for the matching length, volume^(1/3)), so the optical depth
+    // per unit length is right from every direction, for anisotropic cells too. Surface
+    // samples: disks as large as the largest cell edge, which leaves no holes.
+    const double volume = g.Spacing[0] * g.Spacing[1] * (g.Dimension == 3 ? g.Spacing[2] : 1.0);
+    const double h = std::cbrt(volume);
+    const double hmax =
+      std::max({ g.Spacing[0], g.Spacing[1], g.Dimension == 3 ? g.Spacing[2] : 0.0 });
+    this->CellPixels = std::max(sx, sy) * h;
+    this->SurfaceCellPixels = std::max(sx, sy) * hmax;
+    for (int a = 0; a < 3; ++a)
+    {
+      this->EyeGrid[a] = (cam.Eye[a] - g.Origin[a]) / g.Spacing[a];
+    }
+  }
+
+  Vec4 Clip(const std::int64_t ijk[3]) const
+  {
+    Vec4 c = this->Origin;
+    for (int a = 0; a < 3; ++a)
+    {
+      c = Add(c, Scale(this->Step[a], static_cast<double>(ijk[a])));
+    }
+    return c;
+  }
+
+  /// Cull, order and bound the bricks of this frame.
+  void PrepareBricks(SplatStatistics& stats)
+  {
+    const Grid& g = this->In.BaseGrid;
+    const std::int64_t nb = this->In.NumberOfBricks;
+    const int edge = static_cast<int>(g.BrickEdge());
+    std::vector<FrameBrick> all(static_cast<size_t>(nb));
+    std::vector<char> keep(static_cast<size_t>(nb), 0);
+    std::vector<int> reason(static_cast<size_t>(nb), 0); // 1 invisible, 2 culled
+    vtkSMPTools::For(0, nb, [&](std::int64_t b0, std::int64_t b1) {
+      for (std::int64_t b = b0; b < b1; ++b)
+      {
+        FrameBrick& fb = all[static_cast<size_t>(b)];
+        fb.Index = b;
+        if (this->Opt.SkipInvisibleBricks && this->In.BrickVisible &&
+          !this->In.BrickVisible[b])
+        {
+          reason[static_cast<size_t>(b)] = 1;
+          continue;
+        }
+        g.GridPoint(this->In.BrickKeys[b], 0, fb.Corner);
+        // The brick's box: its grid points +- half a cell.
+        double lo[3], hi[3], center[3];
+        for (int a = 0; a < 3; ++a)
+        {
+          const std::int64_t n = a < g.Dimension ? edge : 1;
+          lo[a] = static_cast<double>(fb.Corner[a]) - 0.5;
+          hi[a] = static_cast<double>(std::min(fb.Corner[a] + n, g.Dimensions[a])) - 0.5;
+          center[a] = g.Origin[a] + 0.5 * (lo[a] + hi[a]) * g.Spacing[a];
+        }
+        int outside[6] = { 0, 0, 0, 0, 0, 0 };
+        bool allInFront = true;
+        double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300, wmin = 1e300;
+        for (int c = 0; c < 8; ++c)
+        {
+          Vec4 p = this->Origin;
+          for (int a = 0; a < 3; ++a)
+          {
+            p = Add(p, Scale(this->Step[a], (c >> a) & 1 ? hi[a] : lo[a]));
+          }
+          outside[0] += p[0] > p[3];
+          outside[1] += p[0] < -p[3];
+          outside[2] += p[1] > p[3];
+          outside[3] += p[1] < -p[3];
+          outside[4] += p[2] > p[3];
+          outside[5] += p[2] < -p[3];
+          if (p[3] <= 1e-12)
+          {
+            allInFront = false;
+            continue;
+          }
+          const double x = (p[0] / p[3] + 1.0) * 0.5 * this->Cam.Width;
+          const double y = (p[1] / p[3] + 1.0) * 0.5 * this->Cam.Height;
+          xmin = std::min(xmin, x);
+          xmax = std::max(xmax, x);
+          ymin = std::min(ymin, y);
+          ymax = std::max(ymax, y);
+          wmin = std::min(wmin, p[3]);
+        }
+        if (this->Opt.CullOutsideFrustum)
+        {
+          bool culled = false;
+          for (int k = 0; k < 6; ++k)
+          {
+            culled = culled || outside[k] == 8;
+          }
+          if (culled)
+          {
+            reason[static_cast<size_t>(b)] = 2;
+            continue;
+          }
+        }
+        if (allInFront)
+        {
+          const double margin =
+            2.0 * this->Footprint() * this->SurfaceCellPixels / wmin + 2.0;
+          fb.YMin = static_cast<int>(std::max(0.0, std::floor(ymin - margin)));
+          fb.YMax = static_cast<int>(
+            std::min(static_cast<double>(this->Cam.Height - 1), std::ceil(ymax + margin)));
+        }
+        else
+        {
+          fb.YMin = 0; // crosses the eye plane: anything can happen on screen
+          fb.YMax = this->Cam.Height - 1;
+        }
+        if (fb.YMin > fb.YMax)
+        {
+          reason[static_cast<size_t>(b)] = 2;
+          continue;
+        }
+        double key = 0.0;
+        for (int a = 0; a < 3; ++a)
+        {
+          key += this->Cam.Parallel
+            ? center[a] * this->Cam.Direction[a]
+            : (center[a] - this->Cam.Eye[a]) * (center[a] - this->Cam.Eye[a]);
+        }
+        fb.SortKey = key;
+        keep[static_cast<size_t>(b)] = 1;
+      }
+    });
+    for (std::int64_t b = 0; b < nb; ++b)
+    {
+      if (keep[static_cast<size_t>(b)])
+      {
+        this->Bricks.push_back(all[static_cast<size_t>(b)]);
+      }
+      stats.BricksInvisible += reason[static_cast<size_t>(b)] == 1;
+      stats.BricksCulled += reason[static_cast<size_t>(b)] == 2;
+    }
+    std::stable_sort(this->Bricks.begin(), this->Bricks.end(),
+      [](const FrameBrick& a, const FrameBrick& b) { return a.SortKey < b.SortKey; });
+    stats.Bricks = nb;
+  }
+
+  double Footprint() const
+  {
+    return std::max(this->Opt.VolumeFootprint * 1.2, this->Opt.SurfaceFootprint);
+  }
+
+  /// Composite every brick that touches rows [y0, y1).
+  void RenderStrip(int y0, int y1, SplatStatistics& stats) const
+  {
+    const int width = this->Cam.Width;
+    std::int64_t open = static_cast<std::int64_t>(y1 - y0) * width; // pixels not yet opaque
+    std::vector<std::int64_t> rowStart;
+    for (const FrameBrick& fb : this->Bricks)
+    {
+      if (fb.YMax < y0 || fb.YMin >= y1)
+      {
+        continue;
+      }
+      if (this->Opt.EarlyTermination && open <= 0)
+      {
+        ++stats.BricksOccluded;
+        continue;
+      }
+      this->RenderBrick(fb, y0, y1, rowStart, open, stats);
+    }
+  }
+
+  void RenderBrick(const FrameBrick& fb, int y0, int y1, std::vector<std::int64_t>& rowStart,
+    std::int64_t& open, SplatStatistics& stats) const
+  {
+    const Grid& g = this->In.BaseGrid;
+    const int edge = static_cast<int>(g.BrickEdge());
+    const int shift = g.BrickShift();
+    const int rows = g.Dimension == 3 ? edge * edge : edge;
+    const std::int64_t begin = this->In.BrickStarts[fb.Index];
+    const std::int64_t end = this->In.BrickStarts[fb.Index + 1];
+    // Row table of the brick: samples are sorted by local index, x fastest.
+    rowStart.assign(static_cast<size_t>(rows + 1), 0);
+    for (std::int64_t i = begin; i < end; ++i)
+    {
+      ++rowStart[static_cast<size_t>((this->In.LocalIndex[i] >> shift) + 1)];
+    }
+    for (int r = 0; r < rows; ++r)
+    {
+      rowStart[static_cast<size_t>(r + 1)] += rowStart[static_cast<size_t>(r)];
+    }
+    int order[3][64];
+    for (int a = 0; a < 3; ++a)
+    {
+      const int n = a < g.Dimension ? edge : 1;
+      AxisOrder(fb.Corner[a], n, this->Cam.Parallel, this->EyeGrid[a], this->Cam.Direction[a],
+        order[a]);
+    }
+    const Vec4 start = this->Clip(fb.Corner);
+    const int nz = g.Dimension == 3 ? edge : 1;
+    for (int zi = 0; zi < nz; ++zi)
+    {
+      const int z = order[2][zi];
+      for (int yi = 0; yi < edge; ++yi)
+      {
+        const int y = order[1][yi];
+        const int row = y + (g.Dimension == 3 ? edge * z : 0);
+        const std::int64_t r0 = begin + rowStart[static_cast<size_t>(row)];
+        const std::int64_t r1 = begin + rowStart[static_cast<size_t>(row + 1)];
+        if (r0 == r1)
+        {
+          continue;
+        }
+        // Along x: outward from the eye (or along the view direction), cells of one row are
+        // sorted by x, so split the row where the eye is and walk both halves.
+        const double ex = this->Cam.Parallel ? (this->Cam.Direction[0] >= 0 ? -1e300 : 1e300)
+                                             : this->EyeGrid[0] - static_cast<double>(fb.Corner[0]);
+        std::int64_t split = r0;
+        while (split < r1 && static_cast<double>(this->In.LocalIndex[split] & (edge - 1)) < ex)
+        {
+          ++split;
+        }
+        std::int64_t left = split - 1, right = split;
+        while (left >= r0 || right < r1)
+        {
+          std::int64_t i;
+          if (left < r0)
+          {
+            i = right++;
+          }
+          else if (right >= r1)
+          {
+            i = left--;
+          }
+          else
+          {
+            const double dl = ex - static_cast<double>(this->In.LocalIndex[left] & (edge - 1));
+            const double dr = static_cast<double>(this->In.LocalIndex[right] & (edge - 1)) - ex;
+            i = dl <= dr ? left-- : right++;
+          }
+          this->Splat(i, fb, start, z, y, y0, y1, open, stats);
+          if (this->Opt.EarlyTermination && open <= 0)
+          {
+            return;
+          }
+        }
+      }
+    }
+  }
+
+  /// Warp one sample and composite its footprint into rows [y0, y1).
+  void Splat(std::int64_t i, const FrameBrick& fb, const Vec4& brickStart, int z, int y, int y0,
+    int y1, std::int64_t& open, SplatStatistics& stats) const
+  {
+    const float alpha = this->In.Opacity[i];
+    if (!(alpha > 0.0f))
+    {
+      return;
+    }
+    const Grid& g = this->In.BaseGrid;
+    const int d = g.Dimension;
+    const int x = this->In.LocalIndex[i] & static_cast<int>(g.BrickEdge() - 1);
+    Vec4 c;
+    if (this->Opt.LookupTableWarping && g.BitsPerAxis > 0)
+    {
+      // start + x xincr + y yincr + z zincr + table[u] + table[v] + table[w]
+      c = Add(brickStart, Add(Scale(this->Step[0], x), Scale(this->Step[1], y)));
+      if (d == 3)
+      {
+        c = Add(c, Scale(this->Step[2], z));
+      }
+      for (int a = 0; a < d; ++a)
+      {
+        const std::uint32_t q = this->In.Offsets8 ? this->In.Offsets8[d * i + a]
+                                                  : this->In.Offsets16[d * i + a];
+        c = Add(c, this->Table[a][q]);
+      }
+    }
+    else
+    {
+      // The full transform: decode the world position, multiply by the matrix.
+      const std::int64_t local[3] = { x, y, d == 3 ? z : 0 };
+      double world[3];
+      for (int a = 0; a < 3; ++a)
+      {
+        double o = 0.0;
+        if (a < d)
+        {
+          if (this->In.OffsetsFloat)
+          {
+            o = this->In.OffsetsFloat[d * i + a];
+          }
+          else
+          {
+            const std::uint32_t q = this->In.Offsets8 ? this->In.Offsets8[d * i + a]
+                                                      : this->In.Offsets16[d * i + a];
+            o = DequantizeOffset(q, g.BitsPerAxis);
+          }
+        }
+        world[a] = g.Origin[a] + (static_cast<double>(fb.Corner[a] + local[a]) + o) * g.Spacing[a];
+      }
+      const double* m = this->Cam.WorldToClip;
+      for (int r = 0; r < 4; ++r)
+      {
+        c[r] = m[4 * r] * world[0] + m[4 * r + 1] * world[1] + m[4 * r + 2] * world[2] + m[4 * r + 3];
+      }
+    }
+    ++stats.SamplesWarped;
+    if (!(c[3] > 1e-12) || c[2] < -c[3] || c[2] > c[3])
+    {
+      return; // behind the eye, before the near plane or beyond the far plane
+    }
+    const double inv = 1.0 / c[3];
+    const double sx = (c[0] * inv + 1.0) * 0.5 * this->Cam.Width - 0.5;
+    const double sy = (c[1] * inv + 1.0) * 0.5 * this->Cam.Height - 0.5;
+    const float depth = static_cast<float>((c[2] * inv + 1.0) * 0.5);
+    const double cell = this->CellPixels * inv; // projected cell size, pixels
+    const int m = this->In.Material ? this->In.Material[i] : 0;
+    const SplatMaterial& mat = this->In.Materials[m];
+    double radius, sigma2 = 1.0, normalization = 1.0;
+    if (mat.Surface)
+    {
+      radius = std::max(0.5, this->Opt.SurfaceFootprint * this->SurfaceCellPixels * inv);
+    }
+    else
+    {
+      // Normalized over the projected cell, so a layer of samples sums to one.
+      const double sigma = std::max(0.5, 0.6 * this->Opt.VolumeFootprint * cell);
+      sigma2 = sigma * sigma;
+      radius = std::min(31.0, 2.0 * sigma);
+      normalization = std::min(1.0, cell * cell / (2.0 * 3.14159265358979 * sigma2));
+    }
+    const int py0 = std::max(y0, static_cast<int>(std::ceil(sy - radius)));
+    const int py1 = std::min(y1 - 1, static_cast<int>(std::floor(sy + radius)));
+    const int px0 = std::max(0, static_cast<int>(std::ceil(sx - radius)));
+    const int px1 = std::min(this->Cam.Width - 1, static_cast<int>(std::floor(sx + radius)));
+    if (py0 > py1 || px0 > px1)
+    {
+      return;
+    }
+    ++stats.SamplesSplatted;
+    // Colour, shaded by the headlight when asked (two-sided, as volume shading is).
+    float rgb[3] = { this->In.Color[3 * i], this->In.Color[3 * i + 1], this->In.Color[3 * i + 2] };
+    if (mat.Shade && this->In.Normal)
+    {
+      const float* n = this->In.Normal + 3 * i;
+      const double ndl = std::fabs(n[0] * this->Cam.Light[0] + n[1] * this->Cam.Light[1] +
+        n[2] * this->Cam.Light[2]);
+      const double diffuse = mat.Ambient + mat.Diffuse * ndl;
+      const double specular = mat.Specular * std::pow(ndl, mat.SpecularPower);
+      for (float& v : rgb)
+      {
+        v = static_cast<float>(std::min(1.0, v * diffuse + specular));
+      }
+    }
+    if (mat.Surface)
+    {
+      this->CompositeDisk(sx, sy, radius, px0, px1, py0, py1, depth, alpha, rgb, open);
+    }
+    else
+    {
+      this->CompositeGaussian(
+        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, open);
+    }
+  }
+
+  /// "Over", front to back, premultiplied; returns true when the pixel just became opaque.
+  inline bool Over(float* pixel, float a, const float rgb[3]) const
+  {
+    const float t = (1.0f - pixel[3]) * a;
+    pixel[0] += t * rgb[0];
+    pixel[1] += t * rgb[1];
+    pixel[2] += t * rgb[2];
+    pixel[3] += t;
+    return pixel[3] >= this->Threshold;
+  }
+
+  /// A Gaussian footprint: separable, so one exp table lookup per row and per column.
+  void CompositeGaussian(double sx, double sy, double sigma2, double normalization, int px0,
+    int px1, int py0, int py1, float depth, float alpha, const float rgb[3],
+    std::int64_t& open) const
+  {
+    float gx[64];
+    const int nx = std::min(64, px1 - px0 + 1);
+    for (int k = 0; k < nx; ++k)
+    {
+      const double dx = px0 + k - sx;
+      gx[k] = Gauss(dx * dx / sigma2);
+    }
+    const float scale = static_cast<float>(alpha * normalization);
+    const int width = this->Cam.Width;
+    for (int py = py0; py <= py1; ++py)
+    {
+      const double dy = py - sy;
+      const float gy = scale * Gauss(dy * dy / sigma2);
+      if (gy < 1e-4f)
+      {
+        continue;
+      }
+      float* pixel = this->Image + 4 * (static_cast<std::int64_t>(py) * width + px0);
+      const float* z = this->Cam.Depth ? this->Cam.Depth + static_cast<std::int64_t>(py) * width + px0 : nullptr;
+      for (int k = 0; k < nx; ++k, pixel += 4)
+      {
+        if (pixel[3] >= this->Threshold || (z && depth >= z[k]))
+        {
+          continue;
+        }
+        const float a = std::min(1.0f, gy * gx[k]);
+        if (this->Over(pixel, a, rgb) && this->Opt.EarlyTermination)
+        {
+          --open;
+        }
+      }
+    }
+  }
+
+  /// A disk footprint of full weight (surface samples).
+  void CompositeDisk(double sx, double sy, double radius, int px0, int px1, int py0, int py1,
+    float depth, float alpha, const float rgb[3], std::int64_t& open) const
+  {
+    const double r2 = radius * radius;
+    const int width = this->Cam.Width;
+    for (int py = py0; py <= py1; ++py)
+    {
+      const double dy = py - sy;
+      const double rest = r2 - dy * dy;
+      if (rest < 0)
+      {
+        continue;
+      }
+      const double half = std::sqrt(rest);
+      const int a0 = std::max(px0, static_cast<int>(std::ceil(sx - half)));
+      const int a1 = std::min(px1, static_cast<int>(std::floor(sx + half)));
+      float* pixel = this->Image + 4 * (static_cast<std::int64_t>(py) * width + a0);
+      const float* z = this->Cam.Depth ? this->Cam.Depth + static_cast<std::int64_t>(py) * width : nullptr;
+      for (int px = a0; px <= a1; ++px, pixel += 4)
+      {
+        if (pixel[3] >= this->Threshold || (z && depth >= z[px]))
+        {
+          continue;
+        }
+        if (this->Over(pixel, alpha, rgb) && this->Opt.EarlyTermination)
+        {
+          --open;
+        }
+      }
+    }
+  }
+
+  std::vector<FrameBrick> Bricks;
+
+private:
+  const SplatInput& In;
+  const SplatCamera& Cam;
+  const SplatOptions& Opt;
+  float* Image;
+  float Threshold = 0.995f;
+  Vec4 Origin;
+  Vec4 Step[3];
+  std::vector<Vec4> Table[3];
+  double CellPixels = 1.0;
+  double SurfaceCellPixels = 1.0;
+  double EyeGrid[3];
+};
+} // namespace
+
+bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const SplatOptions& options,
+  float* rgba, SplatStatistics* statistics)
+{
+  if (!rgba || camera.Width <= 0 || camera.Height <= 0 || !input.BrickKeys ||
+    !input.BrickStarts || !input.LocalIndex || !input.Color || !input.Opacity ||
+    !input.Materials || input.NumberOfMaterials < 1 ||
+    (!input.Offsets8 && !input.Offsets16 && !input.OffsetsFloat))
+  {
+    return false;
+  }
+  std::fill(rgba, rgba + 4 * static_cast<std::int64_t>(camera.Width) * camera.Height, 0.0f);
+  SplatStatistics stats;
+  Renderer renderer(input, camera, options, rgba);
+  renderer.PrepareBricks(stats);
+  // Horizontal strips of the image, a fixed number (not one per thread): each composites the
+  // bricks that touch it in the same front-to-back order.
+  const int strips = std::max(1, std::min(camera.Height, 4 * std::max(1, vtkSMPTools::GetEstimatedNumberOfThreads() / 2)));
+  std::vector<SplatStatistics> stripStats(static_cast<size_t>(strips));
+  vtkSMPTools::For(0, strips, 1, [&](int s0, int s1) {
+    for (int s = s0; s < s1; ++s)
+    {
+      const int y0 = static_cast<int>(static_cast<std::int64_t>(camera.Height) * s / strips);
+      const int y1 = static_cast<int>(static_cast<std::int64_t>(camera.Height) * (s + 1) / strips);
+      renderer.RenderStrip(y0, y1, stripStats[static_cast<size_t>(s)]);
+    }
+  });
+  for (const SplatStatistics& s : stripStats)
+  {
+    stats.SamplesWarped += s.SamplesWarped;
+    stats.SamplesSplatted += s.SamplesSplatted;
+    stats.BricksOccluded += s.BricksOccluded;
+  }
+  if (statistics)
+  {
+    *statistics = stats;
+  }
+  return true;
+}
+
+} // namespace obuffer

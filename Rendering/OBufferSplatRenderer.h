@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @file   OBufferSplatRenderer.h
+ * @brief  Object-order splatting of an O-buffer into an RGBA image (paper §4, §7); the engine
+ *         behind vtkOBufferVolumeMapper. Plain C++ over raw arrays; threads by vtkSMPTools.
+ *
+ * - Visibility order from the base grid: non-empty bricks are sorted front to back by the
+ *   distance of their centres from the eye (along the view direction for a parallel camera);
+ *   inside a brick, slices, rows and cells go front to back along each axis from the eye's
+ *   position (for a regular grid this is the order a ray meets the cells).
+ * - Warping (equations 1-2, in 3D): a sample's clip coordinates are the brick's start plus
+ *   integer steps along the three axes plus one lookup-table entry per axis for its quantized
+ *   offset: start + i xincr + j yincr + k zincr + table_x[u] + table_y[v] + table_z[w]. The
+ *   full per-sample transform (decode the position, multiply by the 4x4 matrix) is the switch
+ *   for comparison.
+ * - Reconstruction: a footprint sized from the grid spacing and the projection (perspective:
+ *   spacing x focal scale / w), Gaussian and normalized for volume samples, a disk for surface
+ *   samples; "over" compositing front to back, premultiplied.
+ * - Skipping: bricks marked invisible (transparent for the transfer function) are never
+ *   visited; bricks outside the view frustum are culled; a pixel stops accumulating once it is
+ *   opaque (early termination), and a strip of the image stops when all its pixels are.
+ * - The depth buffer of the opaque geometry already drawn is respected per pixel.
+ * - Threads work on horizontal strips of the image, each compositing every brick that covers
+ *   it in the same order, so the image does not depend on the number of threads.
+ */
+#ifndef OBufferSplatRenderer_h
+#define OBufferSplatRenderer_h
+
+#include "OBufferGrid.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace obuffer
+{
+/// How one class of samples (one source of a merged O-buffer) is drawn.
+struct SplatMaterial
+{
+  bool Surface = false; ///< disk footprint (surfaces, points) instead of a Gaussian (volumes)
+  bool Shade = false;
+  double Ambient = 0.1, Diffuse = 0.7, Specular = 0.2, SpecularPower = 10.0;
+};
+
+struct SplatInput
+{
+  Grid BaseGrid;
+  std::int64_t NumberOfBricks = 0;
+  const std::int64_t* BrickKeys = nullptr;
+  const std::int64_t* BrickStarts = nullptr; ///< NumberOfBricks + 1 entries
+  const std::uint16_t* LocalIndex = nullptr;
+  const std::uint8_t* Offsets8 = nullptr;  ///< one of the three, Dimension per sample
+  const std::uint16_t* Offsets16 = nullptr;
+  const float* OffsetsFloat = nullptr;
+  /// Classified samples: colour (rgb in [0, 1]) and opacity per sample. Opacity 0: invisible.
+  const float* Color = nullptr;
+  const float* Opacity = nullptr;
+  const float* Normal = nullptr;           ///< unit normals, for shading (may be null)
+  const std::uint8_t* Material = nullptr;  ///< index into the materials (null: all 0)
+  const SplatMaterial* Materials = nullptr;
+  int NumberOfMaterials = 0;
+  /// Per brick: 0 means it cannot contribute (transparent for the transfer functions).
+  const std::uint8_t* BrickVisible = nullptr;
+};
+
+struct SplatCamera
+{
+  double WorldToClip[16]; ///< row-major, clip = M (x, y, z, 1)
+  bool Parallel = false;
+  double Eye[3] = { 0, 0, 0 };
+  double Direction[3] = { 0, 0, -1 }; ///< view direction (unit)
+  double Light[3] = { 0, 0, 1 };      ///< direction towards the light (unit)
+  int Width = 0;
+  int Height = 0;
+  /// Window depth in [0, 1] of the opaque geometry per pixel (row-major from the bottom), or
+  /// null for none.
+  const float* Depth = nullptr;
+};
+
+struct SplatOptions
+{
+  bool LookupTableWarping = true;
+  bool CullOutsideFrustum = true;
+  bool EarlyTermination = true;
+  bool SkipInvisibleBricks = true;
+  double VolumeFootprint = 0.75; ///< Gaussian sigma = 0.6 x this x projected cell size
+  double SurfaceFootprint = 0.8; ///< disk radius in projected cells
+  /// Accumulated opacity at which a pixel counts as opaque.
+  double OpaqueThreshold = 0.995;
+};
+
+struct SplatStatistics
+{
+  std::int64_t Bricks = 0;
+  std::int64_t BricksInvisible = 0;
+  std::int64_t BricksCulled = 0;
+  std::int64_t BricksOccluded = 0;
+  std::int64_t SamplesWarped = 0;
+  std::int64_t SamplesSplatted = 0;
+};
+
+/**
+ * Render into `rgba` (Width x Height x 4 floats, premultiplied, cleared here). Returns false
+ * only for an inconsistent input (arrays missing).
+ */
+bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const SplatOptions& options,
+  float* rgba, SplatStatistics* statistics = nullptr);
+
+} // namespace obuffer
+
+#endif

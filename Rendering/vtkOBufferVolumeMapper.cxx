@@ -1,0 +1,536 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkOBufferVolumeMapper.h"
+
+#include "OBufferSplatRenderer.h"
+#include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkDataArray.h"
+#include "vtkFloatArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkInformation.h"
+#include "vtkMatrix4x4.h"
+#include "vtkOBuffer.h"
+#include "vtkObjectFactory.h"
+#include "vtkOpenGLRayCastImageDisplayHelper.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkPointData.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkSMPTools.h"
+#include "vtkTypeInt64Array.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnsignedShortArray.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+vtkStandardNewMacro(vtkOBufferVolumeMapper);
+
+namespace
+{
+constexpr int MaximumComponents = 4;
+constexpr int TableSize = 4096;
+} // namespace
+
+struct vtkOBufferVolumeMapper::Internals
+{
+  vtkNew<vtkOBuffer> OBuffer;
+  vtkMTimeType InputTime = 0;
+  vtkDataArray* Scalars = nullptr;
+  vtkDataArray* Source = nullptr;
+  vtkDataArray* Gradient = nullptr; // scalar gradient magnitude per world unit, optional
+  std::vector<float> Normals; // float copy of the input's "Normals", when present
+  // Per sample: component, colour, opacity (0: transparent).
+  std::vector<std::uint8_t> Component;
+  std::vector<float> Color;
+  std::vector<float> Opacity;
+  // Per component: the scalar range of its samples; per brick and component: the range of
+  // its samples (min > max when it has none).
+  double ComponentRange[MaximumComponents][2];
+  std::vector<float> BrickRange; // (brick * 4 + component) * 2
+  std::vector<std::uint8_t> BrickVisible;
+  vtkMTimeType ClassifiedTime = 0;
+  vtkVolumeProperty* ClassifiedProperty = nullptr;
+  bool ClassifiedSurface[MaximumComponents] = { false, false, false, false };
+  obuffer::SplatMaterial Materials[MaximumComponents];
+
+  std::vector<float> Image;
+  std::vector<unsigned short> Display;
+  std::vector<float> Depth;
+  int ImageSize[2] = { 0, 0 };
+  vtkNew<vtkOpenGLRayCastImageDisplayHelper> Helper;
+};
+
+vtkOBufferVolumeMapper::vtkOBufferVolumeMapper()
+  : Internal(new Internals)
+{
+  this->SetSourceArrayName("SourceId");
+  this->SetGradientMagnitudeArrayName("GradientMagnitude");
+  this->Internal->Helper->PreMultipliedColorsOn();
+}
+
+vtkOBufferVolumeMapper::~vtkOBufferVolumeMapper()
+{
+  this->SetSourceArrayName(nullptr);
+  this->SetGradientMagnitudeArrayName(nullptr);
+}
+
+int vtkOBufferVolumeMapper::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+  return 1;
+}
+
+void vtkOBufferVolumeMapper::SetInputData(vtkDataSet* input)
+{
+  this->SetInputDataInternal(0, input);
+}
+
+void vtkOBufferVolumeMapper::SetSurfaceComponent(int component, bool surface)
+{
+  if (component < 0 || component >= MaximumComponents)
+  {
+    vtkErrorMacro("Component " << component << " is not in 0..3.");
+    return;
+  }
+  if (this->SurfaceComponent[component] != surface)
+  {
+    this->SurfaceComponent[component] = surface;
+    this->Modified();
+  }
+}
+
+bool vtkOBufferVolumeMapper::GetSurfaceComponent(int component) const
+{
+  return component >= 0 && component < MaximumComponents && this->SurfaceComponent[component];
+}
+
+const float* vtkOBufferVolumeMapper::GetLastImage(int size[2]) const
+{
+  size[0] = this->Internal->ImageSize[0];
+  size[1] = this->Internal->ImageSize[1];
+  return this->Internal->Image.empty() ? nullptr : this->Internal->Image.data();
+}
+
+bool vtkOBufferVolumeMapper::UpdateInput()
+{
+  Internals& in = *this->Internal;
+  vtkPolyData* data = vtkPolyData::SafeDownCast(this->GetInputDataObject(0, 0));
+  if (!data)
+  {
+    vtkErrorMacro("No input O-buffer.");
+    return false;
+  }
+  if (data->GetMTime() <= in.InputTime && in.OBuffer->GetNumberOfSamples() > 0)
+  {
+    return true;
+  }
+  std::string why;
+  if (!in.OBuffer->Adopt(data, &why))
+  {
+    vtkErrorMacro("The input is not an O-buffer: " << why);
+    return false;
+  }
+  vtkOBuffer* ob = in.OBuffer;
+  in.Scalars = ob->GetPointData()->GetScalars();
+  if (!in.Scalars)
+  {
+    vtkErrorMacro("The O-buffer has no point scalars to classify its samples with.");
+    return false;
+  }
+  in.Source = this->SourceArrayName ? ob->GetPointData()->GetArray(this->SourceArrayName) : nullptr;
+  in.Gradient = this->GradientMagnitudeArrayName && *this->GradientMagnitudeArrayName
+    ? ob->GetPointData()->GetArray(this->GradientMagnitudeArrayName)
+    : nullptr;
+  const vtkIdType n = ob->GetNumberOfSamples();
+  in.Component.assign(static_cast<size_t>(n), 0);
+  if (in.Source)
+  {
+    vtkDataArray* source = in.Source;
+    vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
+      for (vtkIdType i = b; i < e; ++i)
+      {
+        const double s = source->GetComponent(i, 0);
+        in.Component[static_cast<size_t>(i)] =
+          static_cast<std::uint8_t>(std::max(0.0, std::min(3.0, s)));
+      }
+    });
+  }
+  in.Normals.clear();
+  if (vtkDataArray* normals = ob->GetPointData()->GetNormals())
+  {
+    if (normals->GetNumberOfComponents() == 3)
+    {
+      in.Normals.resize(static_cast<size_t>(3 * n));
+      vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
+        for (vtkIdType i = b; i < e; ++i)
+        {
+          for (int c = 0; c < 3; ++c)
+          {
+            in.Normals[static_cast<size_t>(3 * i + c)] =
+              static_cast<float>(normals->GetComponent(i, c));
+          }
+        }
+      });
+    }
+  }
+  // Scalar ranges per component and per brick and component: the transfer functions decide
+  // from these which bricks can be seen, without touching their samples.
+  const vtkIdType nb = ob->GetNumberOfBricks();
+  const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
+  in.BrickRange.assign(static_cast<size_t>(nb * MaximumComponents * 2), 0.0f);
+  vtkDataArray* scalars = in.Scalars;
+  vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
+    for (vtkIdType b = b0; b < b1; ++b)
+    {
+      float* r = in.BrickRange.data() + b * MaximumComponents * 2;
+      for (int c = 0; c < MaximumComponents; ++c)
+      {
+        r[2 * c] = VTK_FLOAT_MAX;
+        r[2 * c + 1] = -VTK_FLOAT_MAX;
+      }
+      for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
+      {
+        const int c = in.Component[static_cast<size_t>(i)];
+        const float s = static_cast<float>(scalars->GetComponent(i, 0));
+        r[2 * c] = std::min(r[2 * c], s);
+        r[2 * c + 1] = std::max(r[2 * c + 1], s);
+      }
+    }
+  });
+  for (int c = 0; c < MaximumComponents; ++c)
+  {
+    in.ComponentRange[c][0] = VTK_DOUBLE_MAX;
+    in.ComponentRange[c][1] = -VTK_DOUBLE_MAX;
+    for (vtkIdType b = 0; b < nb; ++b)
+    {
+      const float* r = in.BrickRange.data() + b * MaximumComponents * 2;
+      in.ComponentRange[c][0] = std::min(in.ComponentRange[c][0], static_cast<double>(r[2 * c]));
+      in.ComponentRange[c][1] = std::max(in.ComponentRange[c][1], static_cast<double>(r[2 * c + 1]));
+    }
+  }
+  in.InputTime = data->GetMTime();
+  in.ClassifiedTime = 0; // classify again
+  return true;
+}
+
+void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
+{
+  Internals& in = *this->Internal;
+  vtkMTimeType time = property->GetMTime();
+  for (int c = 0; c < MaximumComponents; ++c)
+  {
+    time = std::max(time, property->GetRGBTransferFunction(c)->GetMTime());
+    time = std::max(time, property->GetScalarOpacity(c)->GetMTime());
+  }
+  bool sameSurfaces = true;
+  for (int c = 0; c < MaximumComponents; ++c)
+  {
+    sameSurfaces = sameSurfaces && in.ClassifiedSurface[c] == this->SurfaceComponent[c];
+  }
+  if (in.ClassifiedProperty == property && time <= in.ClassifiedTime && in.ClassifiedTime > 0 &&
+    sameSurfaces)
+  {
+    return;
+  }
+  vtkOBuffer* ob = in.OBuffer;
+  // The length a volume sample's opacity is corrected for: the cube root of its cell's volume
+  // (the splatting kernel integrates to the square of it; see OBufferSplatRenderer.cxx).
+  const double* spacing = ob->GetSpacing();
+  const double cell = std::cbrt(spacing[0] * spacing[1] * (ob->GetDimension() == 3 ? spacing[2] : 1.0));
+  // Tables of colour and opacity over each component's scalar range.
+  // Tables of colour and opacity over each component's scalar range, with prefix sums of the
+  // opacity and of the opacity-weighted colour for averages over a range of scalars.
+  std::vector<float> colorTable[MaximumComponents], opacityTable[MaximumComponents];
+  std::vector<double> opacitySum[MaximumComponents], colorSum[MaximumComponents];
+  double scale[MaximumComponents], shift[MaximumComponents], exponent[MaximumComponents];
+  for (int c = 0; c < MaximumComponents; ++c)
+  {
+    double lo = in.ComponentRange[c][0], hi = in.ComponentRange[c][1];
+    if (!(lo <= hi))
+    {
+      lo = 0.0;
+      hi = 1.0;
+    }
+    if (hi == lo)
+    {
+      hi = lo + 1.0;
+    }
+    shift[c] = lo;
+    scale[c] = (TableSize - 1) / (hi - lo);
+    std::vector<double> rgb(3 * TableSize), alpha(TableSize);
+    property->GetRGBTransferFunction(c)->GetTable(lo, hi, TableSize, rgb.data());
+    property->GetScalarOpacity(c)->GetTable(lo, hi, TableSize, alpha.data());
+    colorTable[c].assign(rgb.begin(), rgb.end());
+    opacityTable[c].resize(TableSize);
+    opacitySum[c].assign(TableSize + 1, 0.0);
+    colorSum[c].assign(3 * (TableSize + 1), 0.0);
+    for (int k = 0; k < TableSize; ++k)
+    {
+      const double a = std::max(0.0, std::min(1.0, alpha[k]));
+      opacityTable[c][static_cast<size_t>(k)] = static_cast<float>(a);
+      opacitySum[c][static_cast<size_t>(k + 1)] = opacitySum[c][static_cast<size_t>(k)] + a;
+      for (int j = 0; j < 3; ++j)
+      {
+        colorSum[c][static_cast<size_t>(3 * (k + 1) + j)] =
+          colorSum[c][static_cast<size_t>(3 * k + j)] + a * rgb[static_cast<size_t>(3 * k + j)];
+      }
+    }
+    // Volumes: the opacity is per unit distance; a sample stands for a cell of thickness
+    // `cell`. Surfaces: the opacity as given.
+    exponent[c] = this->SurfaceComponent[c]
+      ? 1.0
+      : cell / std::max(1e-12, property->GetScalarOpacityUnitDistance(c));
+    obuffer::SplatMaterial& m = in.Materials[c];
+    m.Surface = this->SurfaceComponent[c];
+    m.Shade = property->GetShade(c) != 0 && !in.Normals.empty();
+    m.Ambient = property->GetAmbient(c);
+    m.Diffuse = property->GetDiffuse(c);
+    m.Specular = property->GetSpecular(c);
+    m.SpecularPower = property->GetSpecularPower(c);
+    in.ClassifiedSurface[c] = this->SurfaceComponent[c];
+  }
+  const vtkIdType n = ob->GetNumberOfSamples();
+  in.Color.resize(static_cast<size_t>(3 * n));
+  in.Opacity.resize(static_cast<size_t>(n));
+  vtkDataArray* scalars = in.Scalars;
+  vtkDataArray* gradient = in.Gradient;
+  auto index = [&](int c, double s) {
+    return static_cast<int>(std::max(
+      0.0, std::min(static_cast<double>(TableSize - 1), (s - shift[c]) * scale[c] + 0.5)));
+  };
+  vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType i = b; i < e; ++i)
+    {
+      const int c = in.Component[static_cast<size_t>(i)];
+      const double s = scalars->GetComponent(i, 0);
+      float* rgb = in.Color.data() + 3 * i;
+      double a;
+      if (!std::isfinite(s))
+      {
+        in.Opacity[static_cast<size_t>(i)] = 0.0f;
+        continue;
+      }
+      // A volume sample stands for the scalars across its cell, s -+ |grad s| cell / 2: its
+      // opacity and colour are the transfer functions' averages over that range, which keeps
+      // sharp transfer functions from terracing into slices.
+      const double g = gradient && !this->SurfaceComponent[c] ? gradient->GetComponent(i, 0) : 0.0;
+      const int k0 = index(c, s - 0.5 * g * cell), k1 = index(c, s + 0.5 * g * cell);
+      if (k1 > k0 && std::isfinite(g))
+      {
+        const double sum = opacitySum[c][static_cast<size_t>(k1 + 1)] - opacitySum[c][static_cast<size_t>(k0)];
+        a = sum / (k1 - k0 + 1);
+        const int k = index(c, s);
+        for (int j = 0; j < 3; ++j)
+        {
+          rgb[j] = colorTable[c][static_cast<size_t>(3 * k + j)];
+        }
+      }
+      else
+      {
+        const int k = index(c, s);
+        a = opacityTable[c][static_cast<size_t>(k)];
+        for (int j = 0; j < 3; ++j)
+        {
+          rgb[j] = colorTable[c][static_cast<size_t>(3 * k + j)];
+        }
+      }
+      in.Opacity[static_cast<size_t>(i)] =
+        static_cast<float>(exponent[c] == 1.0 ? a : 1.0 - std::pow(1.0 - a, exponent[c]));
+    }
+  });
+  // A brick is visible when some component's opacity is above zero somewhere in its range.
+  const vtkIdType nb = ob->GetNumberOfBricks();
+  in.BrickVisible.assign(static_cast<size_t>(nb), 0);
+  vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
+    for (vtkIdType b = b0; b < b1; ++b)
+    {
+      const float* r = in.BrickRange.data() + b * MaximumComponents * 2;
+      bool visible = false;
+      for (int c = 0; c < MaximumComponents && !visible; ++c)
+      {
+        if (!(r[2 * c] <= r[2 * c + 1]))
+        {
+          continue;
+        }
+        const int k0 = static_cast<int>(std::max(0.0, (r[2 * c] - shift[c]) * scale[c] + 0.5) );
+        const int k1 = static_cast<int>(std::min(static_cast<double>(TableSize - 1),
+          (r[2 * c + 1] - shift[c]) * scale[c] + 0.5));
+        for (int k = k0; k <= k1 && !visible; ++k)
+        {
+          visible = opacityTable[c][static_cast<size_t>(k)] > 0.0f;
+        }
+      }
+      in.BrickVisible[static_cast<size_t>(b)] = visible ? 1 : 0;
+    }
+  });
+  in.ClassifiedProperty = property;
+  in.ClassifiedTime = time;
+}
+
+void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
+{
+  Internals& in = *this->Internal;
+  this->GetInputAlgorithm()->UpdateWholeExtent();
+  if (!this->UpdateInput())
+  {
+    return;
+  }
+  vtkVolumeProperty* property = volume->GetProperty();
+  if (!property)
+  {
+    vtkErrorMacro("The volume has no property.");
+    return;
+  }
+  if (this->BlendMode != vtkVolumeMapper::COMPOSITE_BLEND)
+  {
+    vtkWarningMacro("Only composite blending is implemented; rendering with it.");
+  }
+  this->Classify(property);
+
+  int width, height, x0, y0;
+  renderer->GetTiledSizeAndOrigin(&width, &height, &x0, &y0);
+  if (width <= 0 || height <= 0)
+  {
+    return;
+  }
+  // World -> clip, through the volume's own matrix.
+  vtkCamera* camera = renderer->GetActiveCamera();
+  vtkNew<vtkMatrix4x4> worldToClip;
+  vtkMatrix4x4::Multiply4x4(
+    camera->GetCompositeProjectionTransformMatrix(renderer->GetTiledAspectRatio(), -1, 1),
+    volume->GetMatrix(), worldToClip);
+  obuffer::SplatCamera view;
+  for (int r = 0; r < 4; ++r)
+  {
+    for (int c = 0; c < 4; ++c)
+    {
+      view.WorldToClip[4 * r + c] = worldToClip->GetElement(r, c);
+    }
+  }
+  // The eye and the view direction in the volume's data coordinates.
+  vtkNew<vtkMatrix4x4> dataFromWorld;
+  vtkMatrix4x4::Invert(volume->GetMatrix(), dataFromWorld);
+  double eye[4] = { 0, 0, 0, 1 }, focal[4] = { 0, 0, 0, 1 };
+  camera->GetPosition(eye);
+  camera->GetFocalPoint(focal);
+  dataFromWorld->MultiplyPoint(eye, eye);
+  dataFromWorld->MultiplyPoint(focal, focal);
+  double direction[3] = { focal[0] - eye[0], focal[1] - eye[1], focal[2] - eye[2] };
+  const double length = std::sqrt(direction[0] * direction[0] + direction[1] * direction[1] +
+    direction[2] * direction[2]);
+  for (int a = 0; a < 3; ++a)
+  {
+    view.Eye[a] = eye[a];
+    view.Direction[a] = length > 0 ? direction[a] / length : (a == 2 ? -1.0 : 0.0);
+    view.Light[a] = -view.Direction[a]; // a headlight
+  }
+  view.Parallel = camera->GetParallelProjection() != 0;
+  view.Width = width;
+  view.Height = height;
+  in.Depth.clear();
+  if (this->IntermixIntersectingGeometry)
+  {
+    in.Depth.resize(static_cast<size_t>(width) * height);
+    if (renderer->GetRenderWindow()->GetZbufferData(
+          x0, y0, x0 + width - 1, y0 + height - 1, in.Depth.data()) != VTK_ERROR)
+    {
+      view.Depth = in.Depth.data();
+    }
+    else
+    {
+      in.Depth.clear();
+    }
+  }
+
+  vtkOBuffer* ob = in.OBuffer;
+  obuffer::SplatInput input;
+  ob->GetGrid(input.BaseGrid);
+  input.NumberOfBricks = ob->GetNumberOfBricks();
+  input.BrickKeys = reinterpret_cast<const std::int64_t*>(ob->GetBrickKeysArray()->GetPointer(0));
+  input.BrickStarts = reinterpret_cast<const std::int64_t*>(ob->GetBrickStartsArray()->GetPointer(0));
+  input.LocalIndex = ob->GetLocalIndexArray()->GetPointer(0);
+  vtkDataArray* offsets = ob->GetOffsetsArray();
+  if (auto* a8 = vtkUnsignedCharArray::SafeDownCast(offsets))
+  {
+    input.Offsets8 = a8->GetPointer(0);
+  }
+  else if (auto* a16 = vtkUnsignedShortArray::SafeDownCast(offsets))
+  {
+    input.Offsets16 = a16->GetPointer(0);
+  }
+  else
+  {
+    input.OffsetsFloat = vtkFloatArray::SafeDownCast(offsets)->GetPointer(0);
+  }
+  input.Color = in.Color.data();
+  input.Opacity = in.Opacity.data();
+  input.Normal = in.Normals.empty() ? nullptr : in.Normals.data();
+  input.Material = in.Component.data();
+  input.Materials = in.Materials;
+  input.NumberOfMaterials = MaximumComponents;
+  input.BrickVisible = in.BrickVisible.data();
+
+  obuffer::SplatOptions options;
+  options.LookupTableWarping = this->UseLookupTableWarping;
+  options.CullOutsideFrustum = this->CullOutsideFrustum;
+  options.EarlyTermination = this->EarlyTermination;
+  options.SkipInvisibleBricks = this->SkipTransparentBricks;
+  options.VolumeFootprint = this->VolumeFootprint;
+  options.SurfaceFootprint = this->SurfaceFootprint;
+
+  in.Image.resize(static_cast<size_t>(4) * width * height);
+  in.ImageSize[0] = width;
+  in.ImageSize[1] = height;
+  obuffer::SplatStatistics stats;
+  if (!obuffer::RenderSplats(input, view, options, in.Image.data(), &stats))
+  {
+    vtkErrorMacro("The O-buffer's arrays are incomplete.");
+    return;
+  }
+  this->LastNumberOfBricks = stats.Bricks;
+  this->LastBricksTransparent = stats.BricksInvisible;
+  this->LastBricksCulled = stats.BricksCulled;
+  this->LastBricksOccluded = stats.BricksOccluded;
+  this->LastSamplesWarped = stats.SamplesWarped;
+  this->LastSamplesSplatted = stats.SamplesSplatted;
+
+  // Premultiplied 16-bit RGBA over whatever is drawn, in front of it (the depth test was done
+  // per sample against the depth buffer).
+  in.Display.resize(in.Image.size());
+  vtkSMPTools::For(0, static_cast<vtkIdType>(in.Image.size()), [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType i = b; i < e; ++i)
+    {
+      in.Display[static_cast<size_t>(i)] = static_cast<unsigned short>(
+        std::max(0.0f, std::min(1.0f, in.Image[static_cast<size_t>(i)])) * 65535.0f + 0.5f);
+    }
+  });
+  int size[2] = { width, height };
+  int origin[2] = { 0, 0 };
+  in.Helper->RenderTexture(volume, renderer, size, size, size, origin, 0.001f, in.Display.data());
+}
+
+void vtkOBufferVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
+{
+  this->Internal->Helper->ReleaseGraphicsResources(window);
+}
+
+void vtkOBufferVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "GradientMagnitudeArrayName: "
+     << (this->GradientMagnitudeArrayName ? this->GradientMagnitudeArrayName : "(none)") << "\n";
+  os << indent << "UseLookupTableWarping: " << this->UseLookupTableWarping << "\n";
+  os << indent << "SkipTransparentBricks: " << this->SkipTransparentBricks << "\n";
+  os << indent << "CullOutsideFrustum: " << this->CullOutsideFrustum << "\n";
+  os << indent << "EarlyTermination: " << this->EarlyTermination << "\n";
+  os << indent << "IntermixIntersectingGeometry: " << this->IntermixIntersectingGeometry << "\n";
+  os << indent << "SourceArrayName: " << (this->SourceArrayName ? this->SourceArrayName : "(none)")
+     << "\n";
+  os << indent << "VolumeFootprint: " << this->VolumeFootprint << "\n";
+  os << indent << "SurfaceFootprint: " << this->SurfaceFootprint << "\n";
+}

@@ -1,0 +1,177 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkOBufferVolumeMapper
+ * @brief   Renders an O-buffer (a CT volume, surfaces, point clouds, or all of them merged) by
+ *          object-order splatting in visibility order, on the CPU (paper §4, §7).
+ *
+ * Use it like any VTK volume mapper: a vtkVolume, a vtkVolumeProperty with colour and scalar
+ * opacity transfer functions and shading. The input is a vtkOBuffer, or a vtkPolyData that
+ * carries the O-buffer arrays (what ParaView delivers).
+ *
+ * Each sample is classified by its scalar (the input's active point scalars) through the
+ * transfer functions of its *component*: the value of the point array SourceArrayName
+ * ("SourceId", written by vtkMergeOBuffers), 0 when there is none, up to 4 components
+ * (vtkVolumeProperty's independent-component functions). So a CT and a surface merged into one
+ * O-buffer keep their own colour, opacity and shading. A component marked as a surface
+ * (SetSurfaceComponent) is drawn with disk footprints and its opacity taken as is; the others
+ * are volumes: Gaussian footprints, opacity corrected for the cell size against the property's
+ * scalar opacity unit distance, as ray casters do.
+ *
+ * Samples are composited front to back with "over" (blend mode composite); the depth buffer of
+ * the opaque geometry drawn before is respected (IntermixIntersectingGeometry), with parallel
+ * and perspective cameras, the camera inside the volume included. The four switches below are
+ * all on by default; each can be turned off to measure what it saves. The work is threaded with
+ * vtkSMPTools; the image does not depend on the number of threads.
+ *
+ * The algorithm is described in OBufferSplatRenderer.h.
+ */
+#ifndef vtkOBufferVolumeMapper_h
+#define vtkOBufferVolumeMapper_h
+
+#include "vtkOBufferRenderingModule.h" // for export macro
+#include "vtkVolumeMapper.h"
+
+#include <cstdint>
+#include <memory>
+
+class vtkOBuffer;
+class vtkVolumeProperty;
+
+class VTKOBUFFERRENDERING_EXPORT vtkOBufferVolumeMapper : public vtkVolumeMapper
+{
+public:
+  static vtkOBufferVolumeMapper* New();
+  vtkTypeMacro(vtkOBufferVolumeMapper, vtkVolumeMapper);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /// Warp samples incrementally with lookup tables over the quantized offsets (equations 1-2),
+  /// instead of transforming each sample's decoded position. Default on.
+  vtkSetMacro(UseLookupTableWarping, bool);
+  vtkGetMacro(UseLookupTableWarping, bool);
+  vtkBooleanMacro(UseLookupTableWarping, bool);
+  ///@}
+
+  ///@{
+  /// Never visit bricks whose scalar range the transfer functions make fully transparent.
+  /// Default on.
+  vtkSetMacro(SkipTransparentBricks, bool);
+  vtkGetMacro(SkipTransparentBricks, bool);
+  vtkBooleanMacro(SkipTransparentBricks, bool);
+  ///@}
+
+  ///@{
+  /// Cull bricks outside the view frustum. Default on.
+  vtkSetMacro(CullOutsideFrustum, bool);
+  vtkGetMacro(CullOutsideFrustum, bool);
+  vtkBooleanMacro(CullOutsideFrustum, bool);
+  ///@}
+
+  ///@{
+  /// Stop compositing where a pixel is opaque. Default on.
+  vtkSetMacro(EarlyTermination, bool);
+  vtkGetMacro(EarlyTermination, bool);
+  vtkBooleanMacro(EarlyTermination, bool);
+  ///@}
+
+  ///@{
+  /// Hide samples behind the opaque geometry already drawn (the depth buffer). Default on.
+  vtkSetMacro(IntermixIntersectingGeometry, bool);
+  vtkGetMacro(IntermixIntersectingGeometry, bool);
+  vtkBooleanMacro(IntermixIntersectingGeometry, bool);
+  ///@}
+
+  ///@{
+  /// The point array that says which component (transfer functions) a sample uses.
+  /// Default "SourceId"; without that array every sample is component 0.
+  vtkSetStringMacro(SourceArrayName);
+  vtkGetStringMacro(SourceArrayName);
+  ///@}
+
+  ///@{
+  /// The point array of scalar gradient magnitudes (per world unit) of volume samples
+  /// ("GradientMagnitude", as vtkImageDataToOBuffer writes it). With it, a volume sample is
+  /// classified by the transfer functions' average over the scalars across its cell instead of
+  /// at its one value, which keeps sharp transfer functions from showing the slices. Empty or
+  /// missing: point classification.
+  vtkSetStringMacro(GradientMagnitudeArrayName);
+  vtkGetStringMacro(GradientMagnitudeArrayName);
+  ///@}
+
+  ///@{
+  /// Draw component c (0..3) as a surface: disk footprints, opacity as given. Default: none.
+  void SetSurfaceComponent(int component, bool surface);
+  bool GetSurfaceComponent(int component) const;
+  ///@}
+
+  ///@{
+  /// Footprint size relative to the projected cell: the Gaussian of volume samples has
+  /// sigma = 0.6 x VolumeFootprint cells; surface disks have radius SurfaceFootprint cells.
+  vtkSetClampMacro(VolumeFootprint, double, 0.25, 4.0);
+  vtkGetMacro(VolumeFootprint, double);
+  vtkSetClampMacro(SurfaceFootprint, double, 0.25, 4.0);
+  vtkGetMacro(SurfaceFootprint, double);
+  ///@}
+
+  ///@{
+  /// What the last render did: bricks in the O-buffer, skipped as transparent, culled, left
+  /// out behind opaque pixels, and samples warped and splatted.
+  vtkGetMacro(LastNumberOfBricks, vtkIdType);
+  vtkGetMacro(LastBricksTransparent, vtkIdType);
+  vtkGetMacro(LastBricksCulled, vtkIdType);
+  vtkGetMacro(LastBricksOccluded, vtkIdType);
+  vtkGetMacro(LastSamplesWarped, vtkIdType);
+  vtkGetMacro(LastSamplesSplatted, vtkIdType);
+  ///@}
+
+  /// The premultiplied RGBA image of the last render (width x height x 4, bottom row first).
+  const float* GetLastImage(int size[2]) const;
+
+  ///@{
+  /// The input: a vtkOBuffer, or a vtkPolyData carrying the O-buffer arrays (vtkVolumeMapper's
+  /// own setter accepts only images).
+  using Superclass::SetInputData;
+  void SetInputData(vtkDataSet* input) override;
+  ///@}
+
+  void Render(vtkRenderer* renderer, vtkVolume* volume) override;
+  void ReleaseGraphicsResources(vtkWindow* window) override;
+
+protected:
+  vtkOBufferVolumeMapper();
+  ~vtkOBufferVolumeMapper() override;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+
+  /// Adopt the input and index it (per-brick scalar ranges); false with an error if invalid.
+  bool UpdateInput();
+  /// Classify samples and bricks for the volume's property, when it changed.
+  void Classify(vtkVolumeProperty* property);
+
+  bool UseLookupTableWarping = true;
+  bool SkipTransparentBricks = true;
+  bool CullOutsideFrustum = true;
+  bool EarlyTermination = true;
+  bool IntermixIntersectingGeometry = true;
+  char* SourceArrayName = nullptr;
+  char* GradientMagnitudeArrayName = nullptr;
+  bool SurfaceComponent[4] = { false, false, false, false };
+  double VolumeFootprint = 0.75;
+  double SurfaceFootprint = 0.8;
+
+  vtkIdType LastNumberOfBricks = 0;
+  vtkIdType LastBricksTransparent = 0;
+  vtkIdType LastBricksCulled = 0;
+  vtkIdType LastBricksOccluded = 0;
+  vtkIdType LastSamplesWarped = 0;
+  vtkIdType LastSamplesSplatted = 0;
+
+  struct Internals;
+  std::unique_ptr<Internals> Internal;
+
+private:
+  vtkOBufferVolumeMapper(const vtkOBufferVolumeMapper&) = delete;
+  void operator=(const vtkOBufferVolumeMapper&) = delete;
+};
+
+#endif
