@@ -31,3 +31,9 @@ obuffer_add_gtest(TestRenderBunnyMesh
   LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::IOGeometry VTK::RenderingCore
     VTK::RenderingOpenGL2 VTK::TestingRendering VTK::InteractionStyle
   LABELS render)
+
+obuffer_add_gtest(TestSplatMapperStability
+  SOURCES TestSplatMapperStability.cxx
+  LIBRARIES OBuffer::DataModel OBuffer::Rendering VTK::FiltersSources VTK::RenderingCore
+    VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle
+  LABELS render)

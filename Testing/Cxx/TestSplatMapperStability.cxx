@@ -1,0 +1,341 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// vtkOBufferVolumeMapper on a synthetic volume: every view direction (ties in the visibility
+// order), the camera inside the volume, a near plane at the samples, extreme zoom, a parallel
+// camera; the switches change the work, not the image; the depth buffer of opaque geometry
+// hides what is behind it; the same image on 1 and 2 threads.
+#include "vtkActor.h"
+#include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkFloatArray.h"
+#include "vtkNew.h"
+#include "vtkOBuffer.h"
+#include "vtkOBufferBuilder.h"
+#include "vtkOBufferVolumeMapper.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkPlaneSource.h"
+#include "vtkPointData.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkProperty.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkSMPTools.h"
+#include "vtkSmartPointer.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace
+{
+/// A ball of density falling off from the centre, one sample per grid point (zero offsets),
+/// 48^3 points of spacing 1 centred at the origin; density 0 outside radius 20.
+vtkSmartPointer<vtkOBuffer> Ball()
+{
+  const int n = 48;
+  vtkNew<vtkOBufferBuilder> builder;
+  const double origin[3] = { -23.5, -23.5, -23.5 };
+  const double spacing[3] = { 1, 1, 1 };
+  const int dims[3] = { n, n, n };
+  builder->SetGrid(origin, spacing, dims, 3, 8);
+  vtkNew<vtkFloatArray> density;
+  density->SetName("Density");
+  for (int k = 0; k < n; ++k)
+  {
+    for (int j = 0; j < n; ++j)
+    {
+      for (int i = 0; i < n; ++i)
+      {
+        const double x[3] = { origin[0] + i, origin[1] + j, origin[2] + k };
+        const double r = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+        if (r > 20.0)
+        {
+          continue;
+        }
+        const int ijk[3] = { i, j, k };
+        const double zero[3] = { 0, 0, 0 };
+        const vtkIdType id = builder->InsertNextSample(ijk, zero);
+        // An off-centre bright blob makes the views along opposite axes differ.
+        const double blob = std::exp(-((x[0] - 8) * (x[0] - 8) + x[1] * x[1] + x[2] * x[2]) / 30.0);
+        density->InsertValue(id, static_cast<float>(1.0 - r / 20.0 + 2.0 * blob));
+      }
+    }
+  }
+  builder->GetSampleData()->SetScalars(density);
+  auto ob = vtkSmartPointer<vtkOBuffer>::New();
+  EXPECT_TRUE(builder->Finalize(ob));
+  return ob;
+}
+
+struct Scene
+{
+  vtkNew<vtkRenderWindow> Window;
+  vtkNew<vtkRenderer> Renderer;
+  vtkNew<vtkVolume> Volume;
+  vtkNew<vtkVolumeProperty> Property;
+  vtkNew<vtkOBufferVolumeMapper> Mapper;
+
+  explicit Scene(vtkOBuffer* ob)
+  {
+    vtkNew<vtkColorTransferFunction> color;
+    color->AddRGBPoint(0.0, 0.2, 0.3, 1.0);
+    color->AddRGBPoint(1.0, 1.0, 0.9, 0.3);
+    color->AddRGBPoint(3.0, 1.0, 0.2, 0.1);
+    vtkNew<vtkPiecewiseFunction> opacity;
+    opacity->AddPoint(0.0, 0.0);
+    opacity->AddPoint(0.3, 0.02);
+    opacity->AddPoint(3.0, 0.3);
+    this->Property->SetColor(color);
+    this->Property->SetScalarOpacity(opacity);
+    this->Mapper->SetInputData(ob);
+    this->Volume->SetMapper(this->Mapper);
+    this->Volume->SetProperty(this->Property);
+    this->Renderer->AddVolume(this->Volume);
+    this->Renderer->SetBackground(0, 0, 0);
+    this->Window->SetSize(160, 160);
+    this->Window->SetMultiSamples(0);
+    this->Window->AddRenderer(this->Renderer);
+  }
+
+  /// Look at the origin from `direction` at `distance`.
+  void View(const double direction[3], double distance, bool parallel = false)
+  {
+    vtkCamera* c = this->Renderer->GetActiveCamera();
+    c->SetFocalPoint(0, 0, 0);
+    c->SetPosition(direction[0] * distance, direction[1] * distance, direction[2] * distance);
+    const bool alongY = std::fabs(direction[1]) > 0.9 && std::fabs(direction[0]) < 0.1;
+    c->SetViewUp(alongY ? 0 : 0, alongY ? 0 : 1, alongY ? 1 : 0);
+    c->SetParallelProjection(parallel);
+    c->SetParallelScale(30);
+    c->SetViewAngle(30);
+    this->Renderer->ResetCameraClippingRange();
+  }
+
+  std::vector<float> Render()
+  {
+    this->Window->Render();
+    int size[2];
+    const float* image = this->Mapper->GetLastImage(size);
+    EXPECT_NE(image, nullptr);
+    return image ? std::vector<float>(image, image + 4 * size[0] * size[1]) : std::vector<float>();
+  }
+};
+
+double Psnr(const std::vector<float>& a, const std::vector<float>& b)
+{
+  double mse = 0.0;
+  for (size_t i = 0; i < a.size(); ++i)
+  {
+    mse += (a[i] - b[i]) * (a[i] - b[i]);
+  }
+  mse /= a.size();
+  return mse > 0 ? 10.0 * std::log10(1.0 / mse) : 200.0;
+}
+
+double Coverage(const std::vector<float>& image)
+{
+  double alpha = 0.0;
+  for (size_t i = 3; i < image.size(); i += 4)
+  {
+    alpha += image[i];
+  }
+  return alpha / (image.size() / 4);
+}
+
+bool AllFinite(const std::vector<float>& image)
+{
+  for (float v : image)
+  {
+    if (!std::isfinite(v) || v < -1e-6f || v > 1.0f + 1e-4f)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+} // namespace
+
+// Along each axis and each diagonal the ball is drawn, finite; opposite views are mirror
+// images where the data is mirror-symmetric in the view plane and differ in depth order.
+TEST(SplatMapperStability, ViewsAlongAxesAndDiagonals)
+{
+  auto ob = Ball();
+  Scene scene(ob);
+  const double s = 1.0 / std::sqrt(3.0);
+  const double directions[][3] = { { 1, 0, 0 }, { -1, 0, 0 }, { 0, 1, 0 }, { 0, -1, 0 },
+    { 0, 0, 1 }, { 0, 0, -1 }, { s, s, s }, { -s, -s, -s }, { s, -s, s }, { -s, s, -s } };
+  for (const auto& d : directions)
+  {
+    scene.View(d, 120.0);
+    const auto image = scene.Render();
+    ASSERT_TRUE(AllFinite(image));
+    // The ball covers about pi 20^2 / (view width)^2 of the image.
+    EXPECT_GT(Coverage(image), 0.05) << d[0] << " " << d[1] << " " << d[2];
+  }
+  // +z and -z: the blob at x = +8 is seen at mirrored screen positions.
+  const double plusZ[3] = { 0, 0, 1 }, minusZ[3] = { 0, 0, -1 };
+  scene.View(plusZ, 120.0);
+  const auto a = scene.Render();
+  scene.View(minusZ, 120.0);
+  const auto b = scene.Render();
+  std::vector<float> mirrored(b.size());
+  const int w = 160;
+  for (int y = 0; y < w; ++y)
+  {
+    for (int x = 0; x < w; ++x)
+    {
+      for (int c = 0; c < 4; ++c)
+      {
+        mirrored[4 * (y * w + x) + c] = b[4 * (y * w + (w - 1 - x)) + c];
+      }
+    }
+  }
+  EXPECT_GT(Psnr(a, mirrored), 30.0) << "front-to-back order differs between opposite views";
+}
+
+// Camera inside the volume, near plane at the samples, extreme zoom in and out, parallel.
+TEST(SplatMapperStability, CameraInsideZoomAndParallel)
+{
+  auto ob = Ball();
+  Scene scene(ob);
+  const double d[3] = { 0.3, 0.4, 0.866 };
+  for (double distance : { 5.0, 0.5, 1e-3 }) // inside the ball
+  {
+    scene.View(d, distance);
+    scene.Renderer->GetActiveCamera()->SetClippingRange(1e-4, 500);
+    const auto image = scene.Render();
+    ASSERT_TRUE(AllFinite(image)) << distance;
+    // From the centre every ray crosses 20 units of the ball, whose opacity along them adds
+    // up to an optical depth of about 0.7: half the light, not nothing.
+    EXPECT_GT(Coverage(image), 0.3) << "inside the ball every pixel sees it";
+  }
+  scene.View(d, 120.0);
+  scene.Renderer->GetActiveCamera()->SetClippingRange(119.0, 200); // near plane in the ball
+  ASSERT_TRUE(AllFinite(scene.Render()));
+  for (double zoom : { 1e-3, 1e3 })
+  {
+    scene.View(d, 120.0);
+    scene.Renderer->GetActiveCamera()->Zoom(zoom);
+    scene.Renderer->ResetCameraClippingRange();
+    const auto image = scene.Render();
+    ASSERT_TRUE(AllFinite(image)) << zoom;
+  }
+  scene.View(d, 120.0, true);
+  const auto parallel = scene.Render();
+  ASSERT_TRUE(AllFinite(parallel));
+  EXPECT_GT(Coverage(parallel), 0.05);
+}
+
+// The switches trade work, not pixels.
+TEST(SplatMapperStability, SwitchesKeepTheImage)
+{
+  auto ob = Ball();
+  Scene scene(ob);
+  const double d[3] = { 0.48, 0.6, 0.64 };
+  scene.View(d, 110.0);
+  const auto reference = scene.Render();
+  const vtkIdType warped = scene.Mapper->GetLastSamplesWarped();
+
+  scene.Mapper->UseLookupTableWarpingOff();
+  EXPECT_GT(Psnr(reference, scene.Render()), 60.0) << "lookup tables vs the full transform";
+  scene.Mapper->UseLookupTableWarpingOn();
+
+  scene.Mapper->CullOutsideFrustumOff();
+  EXPECT_GT(Psnr(reference, scene.Render()), 60.0);
+  scene.Mapper->CullOutsideFrustumOn();
+
+  scene.Mapper->SkipTransparentBricksOff();
+  EXPECT_GT(Psnr(reference, scene.Render()), 60.0);
+  scene.Mapper->SkipTransparentBricksOn();
+
+  scene.Mapper->EarlyTerminationOff();
+  EXPECT_GT(Psnr(reference, scene.Render()), 40.0) << "early termination stops at 0.995";
+  EXPECT_GE(scene.Mapper->GetLastSamplesWarped(), warped);
+  scene.Mapper->EarlyTerminationOn();
+
+  // Zoomed in on one side, culling leaves out bricks and warps fewer samples.
+  scene.Renderer->GetActiveCamera()->Zoom(4.0);
+  scene.Renderer->GetActiveCamera()->Azimuth(8.0);
+  scene.Render();
+  EXPECT_GT(scene.Mapper->GetLastBricksCulled(), 0);
+
+  // A transfer function that hides the outer shell makes its bricks transparent.
+  vtkPiecewiseFunction* opacity = scene.Property->GetScalarOpacity();
+  opacity->RemoveAllPoints();
+  opacity->AddPoint(0.0, 0.0);
+  opacity->AddPoint(1.2, 0.0);
+  opacity->AddPoint(3.0, 0.5);
+  scene.View(d, 110.0);
+  scene.Render();
+  EXPECT_GT(scene.Mapper->GetLastBricksTransparent(), 0);
+}
+
+// An opaque plane in front of the ball's right half hides it there; one through the ball hides
+// only what is behind it.
+TEST(SplatMapperStability, RespectsTheDepthBuffer)
+{
+  auto ob = Ball();
+  Scene scene(ob);
+  const double d[3] = { 0, 0, 1 };
+  scene.View(d, 120.0);
+  const auto open = scene.Render();
+  vtkNew<vtkPlaneSource> plane;
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputConnection(plane->GetOutputPort());
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(0, 1, 0);
+  scene.Renderer->AddActor(actor);
+  auto halves = [&](const std::vector<float>& image, double& left, double& right) {
+    left = right = 0;
+    const int w = 160;
+    for (int y = 40; y < 120; ++y)
+    {
+      for (int x = 20; x < 70; ++x)
+      {
+        left += image[4 * (y * w + x) + 3];
+      }
+      for (int x = 90; x < 140; ++x)
+      {
+        right += image[4 * (y * w + x) + 3];
+      }
+    }
+  };
+  double leftOpen, rightOpen;
+  halves(open, leftOpen, rightOpen);
+  for (double z : { 25.0, 5.0 })
+  {
+    plane->SetOrigin(0, -40, z);
+    plane->SetPoint1(40, -40, z);
+    plane->SetPoint2(0, 40, z);
+    scene.View(d, 120.0);
+    double left, right;
+    halves(scene.Render(), left, right);
+    EXPECT_NEAR(left, leftOpen, 1e-3 * leftOpen + 1e-6) << "the uncovered half is unchanged";
+    if (z > 20)
+    {
+      EXPECT_LT(right, 1e-6) << "nothing of the ball is in front of the plane";
+    }
+    else
+    {
+      EXPECT_GT(right, 0.1 * rightOpen) << "the part in front of the plane stays";
+      EXPECT_LT(right, 0.9 * rightOpen) << "the part behind it goes";
+    }
+  }
+}
+
+TEST(SplatMapperStability, SameImageOnOneAndTwoThreads)
+{
+  auto ob = Ball();
+  Scene scene(ob);
+  const double d[3] = { 0.48, 0.6, 0.64 };
+  scene.View(d, 110.0);
+  std::vector<float> one, two;
+  vtkSMPTools::LocalScope(vtkSMPTools::Config{ 1 }, [&]() { one = scene.Render(); });
+  scene.Mapper->Modified();
+  vtkSMPTools::LocalScope(vtkSMPTools::Config{ 2 }, [&]() { two = scene.Render(); });
+  ASSERT_EQ(one.size(), two.size());
+  EXPECT_EQ(one, two);
+}
