@@ -77,22 +77,17 @@ int vtkOBufferToPolyData::RequestData(
   this->UpdateProgress(0.5);
 
   output->GetPointData()->ShallowCopy(input->GetPointData());
-  if (this->PassOBufferArrays)
-  {
-    output->GetFieldData()->ShallowCopy(input->GetFieldData());
-  }
-  else
+  // The executive has already passed the input's field data on; keep or drop the O-buffer's.
+  output->GetFieldData()->ShallowCopy(input->GetFieldData());
+  if (!this->PassOBufferArrays)
   {
     output->GetPointData()->RemoveArray(vtkOBuffer::OffsetsArrayName());
     output->GetPointData()->RemoveArray(vtkOBuffer::LocalIndexArrayName());
-    vtkFieldData* fd = input->GetFieldData();
-    for (int i = 0; i < fd->GetNumberOfArrays(); ++i)
+    for (const char* name : { vtkOBuffer::OriginArrayName(), vtkOBuffer::SpacingArrayName(),
+           vtkOBuffer::DimensionsArrayName(), vtkOBuffer::BitsPerAxisArrayName(),
+           vtkOBuffer::BrickKeysArrayName(), vtkOBuffer::BrickStartsArrayName() })
     {
-      const char* name = fd->GetArrayName(i);
-      if (!name || std::string(name).rfind("OBuffer", 0) != 0)
-      {
-        output->GetFieldData()->AddArray(fd->GetAbstractArray(i));
-      }
+      output->GetFieldData()->RemoveArray(name);
     }
   }
 

@@ -4,6 +4,7 @@
 #include "OBufferTestUtilities.h"
 #include "vtkCellArray.h"
 #include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkMath.h"
 #include "vtkNew.h"
@@ -339,6 +340,8 @@ TEST(PointsToOBuffer, BackToPolyData)
   ASSERT_EQ(pd->GetNumberOfPoints(), 40256);
   EXPECT_EQ(pd->GetNumberOfVerts(), 40256);
   EXPECT_EQ(pd->GetPointData()->GetArray(vtkOBuffer::OffsetsArrayName()), nullptr);
+  EXPECT_EQ(pd->GetFieldData()->GetArray(vtkOBuffer::BrickKeysArrayName()), nullptr);
+  EXPECT_FALSE(vtkOBuffer::HasOBufferStructure(pd));
   EXPECT_NE(pd->GetPointData()->GetArray("InputId"), nullptr);
   EXPECT_EQ(pd->GetPoints()->GetDataType(), VTK_DOUBLE);
   vtkOBuffer* ob = toOB->GetOBufferOutput();
