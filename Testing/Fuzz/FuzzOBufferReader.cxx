@@ -111,6 +111,20 @@ void CheckGoodRead(vtkOBuffer* output)
         Violated("a sample position is not finite");
       }
     }
+    // ... and inside the grid's box (OBufferGrid.h), up to round-off.
+    const double* origin = output->GetOrigin();
+    const double* spacing = output->GetSpacing();
+    const int* dims = output->GetDimensions();
+    for (int a = 0; a < output->GetDimension(); ++a)
+    {
+      const double lo = origin[a] - 0.5 * spacing[a];
+      const double hi = origin[a] + (dims[a] - 0.5) * spacing[a];
+      const double slack = 1e-9 * (std::fabs(lo) + std::fabs(hi)) + 1e-300;
+      if (bounds[2 * a] < lo - slack || bounds[2 * a + 1] > hi + slack)
+      {
+        Violated("a sample lies outside the grid's box");
+      }
+    }
   }
   for (vtkIdType i = 0; i < n; i += 1 + n / 64)
   {
