@@ -1,4 +1,5 @@
 set(classes
+  vtkMergeOBuffers
   vtkOBufferErrorMetrics
   vtkOBufferToPolyData
   vtkPolyDataToOBuffer)

@@ -32,6 +32,11 @@ obuffer_add_gtest(TestRenderBunnyMesh
     VTK::RenderingOpenGL2 VTK::TestingRendering VTK::InteractionStyle
   LABELS render)
 
+obuffer_add_gtest(TestMergeOBuffers
+  SOURCES TestMergeOBuffers.cxx
+  LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::CommonMath VTK::FiltersCore
+    VTK::FiltersSources)
+
 obuffer_add_gtest(TestSplatMapperStability
   SOURCES TestSplatMapperStability.cxx
   LIBRARIES OBuffer::DataModel OBuffer::Rendering VTK::FiltersSources VTK::RenderingCore
