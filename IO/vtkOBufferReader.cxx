@@ -240,7 +240,9 @@ void Parse(Input& in, vtkOBuffer* output)
   {
     Fail("the header fails its checksum");
   }
-  if (fmt::GetU32(header + 12) != fmt::HeaderSize || fmt::GetU32(header + 116) != 0 ||
+  const std::uint32_t flags = fmt::GetU32(header + 116);
+  const bool adaptive = (flags & fmt::FlagAdaptive) != 0;
+  if (fmt::GetU32(header + 12) != fmt::HeaderSize || (flags & ~fmt::FlagAdaptive) != 0 ||
     fmt::GetU32(header + 120) != 0)
   {
     Fail("the header has an unknown size or flags");
@@ -265,13 +267,14 @@ void Parse(Input& in, vtkOBuffer* output)
   for (int a = 0; a < grid.Dimension; ++a)
   {
     // Finite origin and spacing can still put the far side of the grid's box beyond the
-    // largest double, and every sample position there would be infinite.
+    // largest double (every sample position there would be infinite), or beyond VTK_DOUBLE_MAX
+    // (1e299), where VTK's bounds and ranges, which start from +-VTK_DOUBLE_MAX, come out wrong.
     const double lo = grid.Origin[a] - 0.5 * grid.Spacing[a];
     const double hi =
       grid.Origin[a] + (static_cast<double>(grid.Dimensions[a]) - 0.5) * grid.Spacing[a];
-    if (!std::isfinite(lo) || !std::isfinite(hi))
+    if (!(lo >= VTK_DOUBLE_MIN && hi <= VTK_DOUBLE_MAX))
     {
-      Fail("the header's base grid is invalid: its box does not fit in doubles");
+      Fail("the header's base grid is invalid: its box does not fit in +-1e299 (VTK_DOUBLE_MAX)");
     }
   }
   const std::uint64_t n = fmt::GetU64(header + 96);
@@ -338,8 +341,39 @@ void Parse(Input& in, vtkOBuffer* output)
     CheckPadding(payload, n * obuffer::LocalIndexBits, "LOCI");
   }
 
+  // Levels (adaptive files): each sample's offsets then have bits + level bits per axis.
+  vtkSmartPointer<vtkUnsignedCharArray> levels;
+  std::uint64_t offsetBits = 0; // total bits of the packed offsets
+  int storageBits = grid.BitsPerAxis;
+  if (adaptive)
+  {
+    ReadSection(in, "LEVL", n, false, payload);
+    levels = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    levels->SetNumberOfValues(static_cast<vtkIdType>(n));
+    CheckAllocated(levels, n);
+    for (std::uint64_t i = 0; i < n; ++i)
+    {
+      if (payload[i] > obuffer::MaximumLevel)
+      {
+        Fail("a sample's level is above 8");
+      }
+      levels->SetValue(static_cast<vtkIdType>(i), payload[i]);
+      const int bits = obuffer::SampleBits(grid.BitsPerAxis, payload[i]);
+      offsetBits += static_cast<std::uint64_t>(bits) * static_cast<std::uint64_t>(grid.Dimension);
+      storageBits = std::max(storageBits, bits);
+    }
+  }
+
   // Offsets.
   const std::uint64_t values = Checked(n, static_cast<std::uint64_t>(d));
+  if (!adaptive)
+  {
+    offsetBits = Checked(values, static_cast<std::uint64_t>(grid.BitsPerAxis));
+  }
+  const unsigned char* sampleLevels = levels ? levels->GetPointer(0) : nullptr;
+  auto bitsOf = [&](std::uint64_t v) {
+    return obuffer::SampleBits(grid.BitsPerAxis, sampleLevels ? sampleLevels[v / d] : 0);
+  };
   vtkSmartPointer<vtkDataArray> offsets;
   if (grid.BitsPerAxis == 0)
   {
@@ -356,10 +390,10 @@ void Parse(Input& in, vtkOBuffer* output)
   }
   else
   {
-    ReadSection(in, "OFFS", fmt::PackedSize(values, grid.BitsPerAxis), false, payload);
-    CheckPadding(payload, values * static_cast<std::uint64_t>(grid.BitsPerAxis), "OFFS");
+    ReadSection(in, "OFFS", (offsetBits + 7) / 8, false, payload);
+    CheckPadding(payload, offsetBits, "OFFS");
     fmt::BitReader bits(payload.data(), payload.size());
-    if (grid.BitsPerAxis <= 8)
+    if (storageBits <= 8)
     {
       auto bytes = vtkSmartPointer<vtkUnsignedCharArray>::New();
       bytes->SetNumberOfComponents(d);
@@ -368,7 +402,7 @@ void Parse(Input& in, vtkOBuffer* output)
       unsigned char* o = bytes->GetPointer(0);
       for (std::uint64_t v = 0; v < values; ++v)
       {
-        o[v] = static_cast<unsigned char>(bits.Get(grid.BitsPerAxis));
+        o[v] = static_cast<unsigned char>(bits.Get(bitsOf(v)));
       }
       offsets = bytes;
     }
@@ -381,7 +415,7 @@ void Parse(Input& in, vtkOBuffer* output)
       unsigned short* o = shorts->GetPointer(0);
       for (std::uint64_t v = 0; v < values; ++v)
       {
-        o[v] = static_cast<unsigned short>(bits.Get(grid.BitsPerAxis));
+        o[v] = static_cast<unsigned short>(bits.Get(bitsOf(v)));
       }
       offsets = shorts;
     }
@@ -423,7 +457,8 @@ void Parse(Input& in, vtkOBuffer* output)
       Fail("attribute '" + Printable(name) + "' does not have one tuple per sample");
     }
     if (name.empty() || name.find('\0') != std::string::npos || !names.insert(name).second ||
-      name == vtkOBuffer::OffsetsArrayName() || name == vtkOBuffer::LocalIndexArrayName())
+      name == vtkOBuffer::OffsetsArrayName() || name == vtkOBuffer::LocalIndexArrayName() ||
+      name == vtkOBuffer::LevelsArrayName())
     {
       Fail("attribute name '" + Printable(name) + "' is empty, repeated or reserved");
     }
@@ -459,6 +494,11 @@ void Parse(Input& in, vtkOBuffer* output)
   }
 
   std::string why;
+  if (levels)
+  {
+    levels->SetName(vtkOBuffer::LevelsArrayName());
+    pd->AddArray(levels);
+  }
   if (!output->SetStructure(grid, offsets, local, keys, starts, &why))
   {
     Fail("the O-buffer in the file is inconsistent: " + why);

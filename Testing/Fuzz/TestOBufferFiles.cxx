@@ -763,6 +763,27 @@ TEST_P(Corrupt, BadSpacingOrOrigin)
                           .Bytes,
       "box"))
       << "axis " << axis;
+    // Finite, but beyond VTK_DOUBLE_MAX (1e299), where VTK computes bounds from: the fuzzer's
+    // find (Testing/Data/Corrupt/grid-box-beyond-vtk-double-max.obuf) had y = -5.5e303, whose
+    // bounds came out as [-5.5e303, -1e299].
+    EXPECT_TRUE(Refused(this->Base().SetF64(header::Origin + 8 * axis, -5.5e303).Bytes, "box"))
+      << "axis " << axis;
+    EXPECT_TRUE(Refused(this->Base().SetF64(header::Origin + 8 * axis, 2e299).Bytes, "box"))
+      << "axis " << axis;
+    // Large but inside: read, and VTK's bounds hold every sample.
+    const ReadResult large = ReadFromString(this->Base().SetF64(header::Origin + 8 * axis, -1e298).Bytes);
+    EXPECT_EQ(large.LastError, "") << "axis " << axis;
+    if (large.LastError.empty())
+    {
+      double bounds[6];
+      large.Output->GetBounds(bounds);
+      for (vtkIdType i = 0; i < large.Output->GetNumberOfSamples(); ++i)
+      {
+        double x[3];
+        large.Output->GetSamplePosition(i, x);
+        ASSERT_TRUE(x[axis] >= bounds[2 * axis] && x[axis] <= bounds[2 * axis + 1]) << i;
+      }
+    }
   }
 }
 
