@@ -109,11 +109,28 @@ file(GENERATE
 install(FILES "${CMAKE_BINARY_DIR}/${obuffer_python_destination}/obuffer/__init__.py"
   DESTINATION "${obuffer_python_destination}/obuffer")
 
+# find_package(OBuffer) for installations (Examples/Cxx is such a consumer).
+set(obuffer_vtk_dependencies "")
+foreach (module IN LISTS obuffer_modules)
+  get_property(deps GLOBAL PROPERTY "_vtk_module_${module}_depends")
+  get_property(private GLOBAL PROPERTY "_vtk_module_${module}_private_depends")
+  foreach (dep IN LISTS deps private)
+    if (dep MATCHES "^VTK::(.*)$")
+      list(APPEND obuffer_vtk_dependencies "${CMAKE_MATCH_1}")
+    endif ()
+  endforeach ()
+endforeach ()
+list(REMOVE_DUPLICATES obuffer_vtk_dependencies)
+string(REPLACE ";" " " obuffer_vtk_dependencies "${obuffer_vtk_dependencies}")
+configure_file(CMake/obuffer-config.cmake.in
+  "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cmake/obuffer/obuffer-config.cmake" @ONLY)
+install(FILES "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/cmake/obuffer/obuffer-config.cmake"
+  DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/obuffer")
+
 if (OBUFFER_BUILD_TESTING)
   enable_testing()
   add_subdirectory(Testing)
 endif ()
-add_subdirectory(Examples)
 if (OBUFFER_BUILD_BENCHMARKS)
   add_subdirectory(Benchmarks)
 endif ()

@@ -17,6 +17,11 @@
  *   clamped to [0, L-1], and decoded at the level's centre (q + 1/2)/L - 1/2. The error per axis
  *   is at most 1/(2L) grid units, so at most sqrt(d)/2 * 2^-b grid units in d dimensions (the
  *   paper's 1-byte 2D case, b = 4: sqrt(2)/32). b = 0 keeps the offset as a float.
+ * - Adaptive O-buffers (paper §2, Figure 1c) refine cells as an octree: a sample of level L
+ *   stands for a subcell 2^-L cells wide, and its offset is quantized with b + L bits (at most
+ *   16), so that it keeps b bits inside its subcell; the top L bits of the quantized offset name
+ *   the subcell. Levels are stored per sample (vtkOBuffer's "OBufferLevels"); without them
+ *   every sample has level 0. Float offsets need no levels.
  * - Grid points are grouped in bricks of 16^3 (3D) or 64^2 (2D) points. The render form stores
  *   samples sorted by (brick, point within the brick, insertion order); a sample keeps the
  *   12-bit index of its point inside the brick, the brick table keeps one key and one first
@@ -25,6 +30,7 @@
 #ifndef OBufferGrid_h
 #define OBufferGrid_h
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -42,6 +48,15 @@ constexpr std::int64_t MaximumDimension = std::int64_t(1) << 30;
 constexpr double MaximumGridPoints = 4.0e18;
 /// Sort key of a sample that is not in the grid (outside it, or deleted).
 constexpr std::uint64_t InvalidKey = std::numeric_limits<std::uint64_t>::max();
+
+/// Largest refinement level of an adaptive sample.
+constexpr int MaximumLevel = 8;
+
+/// Bits of a quantized offset of an adaptive sample of `level` (0 for float offsets).
+inline int SampleBits(int bitsPerAxis, int level)
+{
+  return bitsPerAxis == 0 ? 0 : std::min(MaximumBitsPerAxis, bitsPerAxis + level);
+}
 
 /// Quantize an offset o (grid units, nominally in [-1/2, 1/2]) to one of 2^bits levels.
 inline std::uint32_t QuantizeOffset(double o, int bits)

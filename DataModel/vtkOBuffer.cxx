@@ -56,6 +56,12 @@ bool CheckStructure(vtkPolyData* data, obuffer::Grid& grid, std::string* why)
   auto* offsets = vtkDataArray::SafeDownCast(pd->GetAbstractArray(vtkOBuffer::OffsetsArrayName()));
   auto* local =
     vtkUnsignedShortArray::SafeDownCast(pd->GetAbstractArray(vtkOBuffer::LocalIndexArrayName()));
+  vtkAbstractArray* levelsArray = pd->GetAbstractArray(vtkOBuffer::LevelsArrayName());
+  auto* levels = vtkUnsignedCharArray::SafeDownCast(levelsArray);
+  if (levelsArray && !levels)
+  {
+    return Fail(why, "OBufferLevels must be a vtkUnsignedCharArray");
+  }
   if (!origin || !spacing || !dims || !bits || !keys || !starts || !offsets || !local)
   {
     return Fail(why, "the O-buffer arrays (OBufferOrigin, OBufferSpacing, OBufferDimensions, "
@@ -79,14 +85,34 @@ bool CheckStructure(vtkPolyData* data, obuffer::Grid& grid, std::string* why)
   {
     return Fail(why, std::string("invalid base grid: ") + bad);
   }
+  const vtkIdType n = local->GetNumberOfTuples();
+  // Adaptive O-buffers: levels in 0..8, and the offsets' type holds b + L bits for every level.
+  int storageBits = grid.BitsPerAxis;
+  if (levels)
+  {
+    if (levels->GetNumberOfComponents() != 1 || levels->GetNumberOfTuples() != n)
+    {
+      return Fail(why, "OBufferLevels does not have one value per sample");
+    }
+    const unsigned char* l = levels->GetPointer(0);
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      if (l[i] > obuffer::MaximumLevel)
+      {
+        return Fail(why, "a sample's level exceeds 8");
+      }
+      storageBits = std::max(storageBits, obuffer::SampleBits(grid.BitsPerAxis, l[i]));
+    }
+  }
   const bool typeOk = grid.BitsPerAxis == 0 ? offsets->GetDataType() == VTK_FLOAT
-    : grid.BitsPerAxis <= 8                 ? offsets->GetDataType() == VTK_UNSIGNED_CHAR
-                                            : offsets->GetDataType() == VTK_UNSIGNED_SHORT;
+    : storageBits <= 8
+    ? (offsets->GetDataType() == VTK_UNSIGNED_CHAR ||
+        (levels && offsets->GetDataType() == VTK_UNSIGNED_SHORT))
+    : offsets->GetDataType() == VTK_UNSIGNED_SHORT;
   if (!typeOk)
   {
     return Fail(why, "OBufferOffsets has the wrong type for the bits per axis");
   }
-  const vtkIdType n = local->GetNumberOfTuples();
   if (offsets->GetNumberOfTuples() != n || local->GetNumberOfComponents() != 1 ||
     (data->GetPoints() && data->GetNumberOfPoints() != n))
   {
@@ -138,13 +164,17 @@ bool CheckStructure(vtkPolyData* data, obuffer::Grid& grid, std::string* why)
   }
   if (grid.BitsPerAxis > 0)
   {
-    const double top = static_cast<double>((1u << grid.BitsPerAxis) - 1);
-    const vtkIdType values = offsets->GetNumberOfValues();
-    for (vtkIdType v = 0; v < values; ++v)
+    const unsigned char* l = levels ? levels->GetPointer(0) : nullptr;
+    for (vtkIdType i = 0; i < n; ++i)
     {
-      if (offsets->GetComponent(v / grid.Dimension, static_cast<int>(v % grid.Dimension)) > top)
+      const int sampleBits = obuffer::SampleBits(grid.BitsPerAxis, l ? l[i] : 0);
+      const double top = static_cast<double>((1u << sampleBits) - 1);
+      for (int a = 0; a < grid.Dimension; ++a)
       {
-        return Fail(why, "a quantized offset exceeds the bits per axis");
+        if (offsets->GetComponent(i, a) > top)
+        {
+          return Fail(why, "a quantized offset exceeds the bits per axis");
+        }
       }
     }
   }
@@ -221,7 +251,7 @@ bool vtkOBuffer::UpdateFromArrays(std::string* why)
     vtkNew<vtkOBufferPositionArray> positions;
     positions->SetName("Points");
     positions->SetEncoding(grid, this->GetOffsetsArray(), this->GetLocalIndexArray(),
-      this->GetBrickKeysArray(), this->GetBrickStartsArray());
+      this->GetBrickKeysArray(), this->GetBrickStartsArray(), this->GetLevelsArray());
     vtkNew<vtkPoints> points;
     points->SetData(positions);
     this->SetPoints(points);
@@ -338,6 +368,12 @@ vtkUnsignedShortArray* vtkOBuffer::GetLocalIndexArray()
     this->GetPointData()->GetAbstractArray(LocalIndexArrayName()));
 }
 
+vtkUnsignedCharArray* vtkOBuffer::GetLevelsArray()
+{
+  return vtkUnsignedCharArray::SafeDownCast(
+    this->GetPointData()->GetAbstractArray(LevelsArrayName()));
+}
+
 vtkTypeInt64Array* vtkOBuffer::GetBrickKeysArray()
 {
   return vtkTypeInt64Array::SafeDownCast(
@@ -412,6 +448,9 @@ void vtkOBuffer::GetSampleGridPoint(vtkIdType sample, int ijk[3])
 void vtkOBuffer::GetSampleOffset(vtkIdType sample, double offset[3])
 {
   vtkDataArray* offsets = this->GetOffsetsArray();
+  vtkUnsignedCharArray* levels = this->GetLevelsArray();
+  const int bits =
+    obuffer::SampleBits(this->BitsPerAxis, levels ? levels->GetValue(sample) : 0);
   for (int a = 0; a < 3; ++a)
   {
     if (a >= this->Dimension)
@@ -425,7 +464,7 @@ void vtkOBuffer::GetSampleOffset(vtkIdType sample, double offset[3])
     else
     {
       offset[a] = obuffer::DequantizeOffset(
-        static_cast<std::uint32_t>(offsets->GetComponent(sample, a)), this->BitsPerAxis);
+        static_cast<std::uint32_t>(offsets->GetComponent(sample, a)), bits);
     }
   }
 }
@@ -496,4 +535,5 @@ void vtkOBuffer::PrintSelf(ostream& os, vtkIndent indent)
      << (this->BitsPerAxis == 0 ? " (float offsets)" : "") << "\n";
   os << indent << "NumberOfSamples: " << this->GetNumberOfPoints() << "\n";
   os << indent << "NumberOfBricks: " << this->GetNumberOfBricks() << "\n";
+  os << indent << "Adaptive: " << (this->IsAdaptive() ? "yes" : "no") << "\n";
 }

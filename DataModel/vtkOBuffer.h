@@ -19,6 +19,9 @@
  * - point data "OBufferOffsets": Dimension components, vtkUnsignedCharArray (1..8 bits per
  *   axis), vtkUnsignedShortArray (9..16 bits) or vtkFloatArray (0 = float offsets, grid units);
  * - point data "OBufferLocalIndex": vtkUnsignedShortArray, index of the grid point in its brick;
+ * - point data "OBufferLevels" (adaptive O-buffers only): vtkUnsignedCharArray, each sample's
+ *   refinement level L; its offsets then have BitsPerAxis + L bits (OBufferGrid.h), and
+ *   OBufferOffsets is a vtkUnsignedShortArray when some sample needs more than 8;
  * - field data "OBufferOrigin", "OBufferSpacing" (double[3]), "OBufferDimensions" (vtkTypeInt64
  *   [3]), "OBufferBitsPerAxis" (int[1]), "OBufferBrickKeys" (vtkTypeInt64 per non-empty brick,
  *   increasing), "OBufferBrickStarts" (vtkIdType, first sample of each brick, then the count).
@@ -43,6 +46,7 @@
 class vtkIdTypeArray;
 class vtkInformationVector;
 class vtkTypeInt64Array;
+class vtkUnsignedCharArray;
 class vtkUnsignedShortArray;
 namespace obuffer
 {
@@ -60,6 +64,7 @@ public:
   /// Names of the arrays that hold the O-buffer structure.
   static const char* OffsetsArrayName() { return "OBufferOffsets"; }
   static const char* LocalIndexArrayName() { return "OBufferLocalIndex"; }
+  static const char* LevelsArrayName() { return "OBufferLevels"; }
   static const char* OriginArrayName() { return "OBufferOrigin"; }
   static const char* SpacingArrayName() { return "OBufferSpacing"; }
   static const char* DimensionsArrayName() { return "OBufferDimensions"; }
@@ -112,7 +117,12 @@ public:
   vtkUnsignedShortArray* GetLocalIndexArray();
   vtkTypeInt64Array* GetBrickKeysArray();
   vtkIdTypeArray* GetBrickStartsArray();
+  /// The levels of an adaptive O-buffer, or nullptr.
+  vtkUnsignedCharArray* GetLevelsArray();
   ///@}
+
+  /// An adaptive O-buffer: its samples carry refinement levels.
+  bool IsAdaptive() { return this->GetLevelsArray() != nullptr; }
 
   /// The base grid as the plain C++ struct that the algorithms use.
   void GetGrid(obuffer::Grid& grid);

@@ -256,6 +256,7 @@ struct BuildInput
   const std::vector<std::uint16_t>* Quantized;
   const std::vector<float>* FloatOffsets;
   int CellRule;
+  int MaximumLevel;
   vtkDataArray* Priority;
   vtkPointData* SampleData;
 };
@@ -521,7 +522,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
     }
     offsets = floats;
   }
-  else if (g.BitsPerAxis <= 8)
+  else if (obuffer::SampleBits(g.BitsPerAxis, in.MaximumLevel) <= 8)
   {
     auto bytes = vtkSmartPointer<vtkUnsignedCharArray>::New();
     bytes->SetNumberOfComponents(d);
@@ -632,6 +633,32 @@ void vtkOBufferBuilder::Reset()
   std::vector<std::uint16_t>().swap(this->Quantized);
   std::vector<float>().swap(this->FloatOffsets);
   this->SampleData = vtkSmartPointer<vtkPointData>::New();
+  this->ResizeLevels(0);
+}
+
+void vtkOBufferBuilder::ResizeLevels(vtkIdType n)
+{
+  if (this->MaximumLevel == 0)
+  {
+    this->SampleData->RemoveArray(vtkOBuffer::LevelsArrayName());
+    return;
+  }
+  auto* levels = vtkUnsignedCharArray::SafeDownCast(
+    this->SampleData->GetAbstractArray(vtkOBuffer::LevelsArrayName()));
+  if (!levels)
+  {
+    vtkNew<vtkUnsignedCharArray> created;
+    created->SetName(vtkOBuffer::LevelsArrayName());
+    this->SampleData->AddArray(created);
+    levels = created;
+  }
+  const vtkIdType old = levels->GetNumberOfTuples();
+  levels->Resize(n);
+  levels->SetNumberOfTuples(n);
+  for (vtkIdType i = old; i < n; ++i)
+  {
+    levels->SetValue(i, 0);
+  }
 }
 
 bool vtkOBufferBuilder::SetGrid(const obuffer::Grid& grid)
@@ -673,6 +700,7 @@ void vtkOBufferBuilder::SetNumberOfSamples(vtkIdType n)
 {
   const int d = this->Grid->Dimension;
   this->Keys.assign(static_cast<size_t>(n), obuffer::InvalidKey);
+  this->ResizeLevels(n);
   if (this->Grid->BitsPerAxis > 0)
   {
     this->Quantized.assign(static_cast<size_t>(n) * d, 0);
@@ -685,7 +713,31 @@ void vtkOBufferBuilder::SetNumberOfSamples(vtkIdType n)
 
 bool vtkOBufferBuilder::SetSample(vtkIdType id, const std::int64_t ijk[3], const double offset[3])
 {
+  return this->SetSample(id, ijk, offset, 0);
+}
+
+void vtkOBufferBuilder::SetMaximumLevel(int level)
+{
+  level = std::max(0, std::min(obuffer::MaximumLevel, level));
+  if (level == this->MaximumLevel)
+  {
+    return;
+  }
+  this->MaximumLevel = level;
+  // The levels travel with the samples as an attribute, reordered by Finalize like the others.
+  this->ResizeLevels(this->GetNumberOfSamples());
+  this->Modified();
+}
+
+bool vtkOBufferBuilder::SetSample(
+  vtkIdType id, const std::int64_t ijk[3], const double offset[3], int level)
+{
   const obuffer::Grid& g = *this->Grid;
+  if (level < 0 || level > this->MaximumLevel)
+  {
+    this->Keys[id] = obuffer::InvalidKey;
+    return false;
+  }
   for (int a = 0; a < g.Dimension; ++a)
   {
     if (ijk[a] < 0 || ijk[a] >= g.Dimensions[a] || !(std::fabs(offset[a]) <= 0.5))
@@ -695,13 +747,19 @@ bool vtkOBufferBuilder::SetSample(vtkIdType id, const std::int64_t ijk[3], const
     }
   }
   this->Keys[id] = g.SortKey(ijk);
+  if (this->MaximumLevel > 0)
+  {
+    static_cast<vtkUnsignedCharArray*>(
+      this->SampleData->GetAbstractArray(vtkOBuffer::LevelsArrayName()))
+      ->SetValue(id, static_cast<unsigned char>(level));
+  }
   const size_t base = static_cast<size_t>(id) * g.Dimension;
   for (int a = 0; a < g.Dimension; ++a)
   {
     if (g.BitsPerAxis > 0)
     {
-      this->Quantized[base + a] =
-        static_cast<std::uint16_t>(obuffer::QuantizeOffset(offset[a], g.BitsPerAxis));
+      this->Quantized[base + a] = static_cast<std::uint16_t>(
+        obuffer::QuantizeOffset(offset[a], obuffer::SampleBits(g.BitsPerAxis, level)));
     }
     else
     {
@@ -764,6 +822,7 @@ void vtkOBufferBuilder::SetNumberOfSamplesKeeping(vtkIdType n)
 {
   const int d = this->Grid->Dimension;
   this->Keys.resize(static_cast<size_t>(n), obuffer::InvalidKey);
+  this->ResizeLevels(n);
   if (this->Grid->BitsPerAxis > 0)
   {
     this->Quantized.resize(static_cast<size_t>(n) * d, 0);
@@ -824,8 +883,27 @@ bool vtkOBufferBuilder::Finalize(vtkOBuffer* output)
   const std::uint64_t largestKey =
     ((static_cast<std::uint64_t>(g.NumberOfBricks()) - 1) << obuffer::LocalIndexBits) |
     obuffer::LocalIndexMask;
+  if (this->MaximumLevel > 0 && this->CellRule != KEEP_ALL)
+  {
+    vtkErrorMacro("An adaptive O-buffer keeps every sample: use CellRule KEEP_ALL.");
+    return false;
+  }
+  // The offsets' type follows the largest level a kept sample has (a file written and read back
+  // then has the same arrays).
+  int largestLevel = 0;
+  if (auto* levels = vtkUnsignedCharArray::SafeDownCast(
+        inPD->GetAbstractArray(vtkOBuffer::LevelsArrayName())))
+  {
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      if (this->Keys[static_cast<size_t>(i)] != obuffer::InvalidKey)
+      {
+        largestLevel = std::max(largestLevel, static_cast<int>(levels->GetValue(i)));
+      }
+    }
+  }
   const BuildInput in{ this->Grid, &this->Keys, &this->Quantized, &this->FloatOffsets,
-    this->CellRule, priority, inPD };
+    this->CellRule, largestLevel, priority, inPD };
   std::string why;
   const bool ok = largestKey < 0xffffffffull && n <= 0xffffffffll
     ? BuildRenderForm<Packed>(in, output, why)

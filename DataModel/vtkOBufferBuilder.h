@@ -73,6 +73,9 @@ public:
   bool SetSample(vtkIdType id, const double x[3]);
 #ifndef __VTK_WRAP__
   bool SetSample(vtkIdType id, const std::int64_t ijk[3], const double offset[3]);
+  /// A sample of an adaptive O-buffer: `level` 0..MaximumLevel, its offset quantized with
+  /// BitsPerAxis + level bits (OBufferGrid.h).
+  bool SetSample(vtkIdType id, const std::int64_t ijk[3], const double offset[3], int level);
 #endif
   ///@}
 
@@ -93,6 +96,14 @@ public:
   };
   vtkSetClampMacro(CellRule, int, KEEP_ALL, KEEP_HIGHEST_PRIORITY);
   vtkGetMacro(CellRule, int);
+
+  ///@{
+  /// Build an adaptive O-buffer with sample levels up to this (1..8), or a plain one (0, the
+  /// default). Set it after SetGrid and before inserting samples; adaptive O-buffers keep every
+  /// sample (CellRule KEEP_ALL).
+  void SetMaximumLevel(int level);
+  vtkGetMacro(MaximumLevel, int);
+  ///@}
   vtkSetStringMacro(PriorityArrayName);
   vtkGetStringMacro(PriorityArrayName);
 
@@ -110,10 +121,13 @@ protected:
   void Reset();
   /// Resize the sample arrays, keeping what is there.
   void SetNumberOfSamplesKeeping(vtkIdType n);
+  /// Keep the levels attribute (adaptive O-buffers) as long as the samples.
+  void ResizeLevels(vtkIdType n);
 
   obuffer::Grid* Grid; // owned; a pointer so that the wrapped header needs no OBufferGrid.h
   bool HasGrid = false;
   int CellRule = KEEP_ALL;
+  int MaximumLevel = 0;
   char* PriorityArrayName = nullptr;
 
   std::vector<std::uint64_t> Keys;       // obuffer::InvalidKey: outside or deleted

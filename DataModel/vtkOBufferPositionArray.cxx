@@ -21,7 +21,8 @@ vtkOBufferPositionArray::vtkOBufferPositionArray()
 vtkOBufferPositionArray::~vtkOBufferPositionArray() = default;
 
 void vtkOBufferPositionArray::SetEncoding(const obuffer::Grid& grid, vtkDataArray* offsets,
-  vtkUnsignedShortArray* local, vtkTypeInt64Array* brickKeys, vtkIdTypeArray* brickStarts)
+  vtkUnsignedShortArray* local, vtkTypeInt64Array* brickKeys, vtkIdTypeArray* brickStarts,
+  vtkUnsignedCharArray* levels)
 {
   std::lock_guard<std::mutex> lock(this->MaterializeMutex);
   this->Grid = grid;
@@ -29,6 +30,8 @@ void vtkOBufferPositionArray::SetEncoding(const obuffer::Grid& grid, vtkDataArra
   this->Local = local;
   this->BrickKeys = brickKeys;
   this->BrickStarts = brickStarts;
+  this->Levels = levels;
+  this->LevelData = levels ? levels->GetPointer(0) : nullptr;
   this->Offsets8 = nullptr;
   this->Offsets16 = nullptr;
   this->OffsetsFloat = nullptr;
@@ -71,7 +74,8 @@ void vtkOBufferPositionArray::DecodeTuple(vtkIdType tupleIdx, double x[3]) const
   std::int64_t ijk[3];
   this->Grid.GridPoint(this->BrickKeyData[brick], this->LocalData[tupleIdx], ijk);
   const int d = this->Grid.Dimension;
-  const int bits = this->Grid.BitsPerAxis;
+  const int bits =
+    obuffer::SampleBits(this->Grid.BitsPerAxis, this->LevelData ? this->LevelData[tupleIdx] : 0);
   double o[3] = { 0.0, 0.0, 0.0 };
   for (int a = 0; a < d; ++a)
   {
@@ -112,6 +116,8 @@ void vtkOBufferPositionArray::Materialize()
   this->Local = nullptr;
   this->BrickKeys = nullptr;
   this->BrickStarts = nullptr;
+  this->Levels = nullptr;
+  this->LevelData = nullptr;
   this->Materialized.store(true, std::memory_order_release);
 }
 
@@ -164,6 +170,8 @@ void vtkOBufferPositionArray::Initialize()
     this->Local = nullptr;
     this->BrickKeys = nullptr;
     this->BrickStarts = nullptr;
+    this->Levels = nullptr;
+    this->LevelData = nullptr;
     this->Buffer.clear();
     this->Materialized.store(true, std::memory_order_release);
   }
@@ -187,8 +195,14 @@ void vtkOBufferPositionArray::DeepCopy(vtkDataArray* other)
   keys->DeepCopy(source->BrickKeys);
   auto starts = vtkSmartPointer<vtkIdTypeArray>::New();
   starts->DeepCopy(source->BrickStarts);
+  vtkSmartPointer<vtkUnsignedCharArray> levels;
+  if (source->Levels)
+  {
+    levels = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    levels->DeepCopy(source->Levels);
+  }
   this->SetName(source->GetName());
-  this->SetEncoding(source->Grid, offsets, local, keys, starts);
+  this->SetEncoding(source->Grid, offsets, local, keys, starts, levels);
 }
 
 unsigned long vtkOBufferPositionArray::GetActualMemorySize() const

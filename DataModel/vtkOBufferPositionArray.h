@@ -30,6 +30,7 @@
 
 class vtkIdTypeArray;
 class vtkTypeInt64Array;
+class vtkUnsignedCharArray;
 class vtkUnsignedShortArray;
 
 class VTKOBUFFERDATAMODEL_EXPORT vtkOBufferPositionArray
@@ -48,7 +49,8 @@ public:
    * vtkUnsignedShortArray (9..16 bits) or vtkFloatArray (0 bits).
    */
   void SetEncoding(const obuffer::Grid& grid, vtkDataArray* offsets, vtkUnsignedShortArray* local,
-    vtkTypeInt64Array* brickKeys, vtkIdTypeArray* brickStarts);
+    vtkTypeInt64Array* brickKeys, vtkIdTypeArray* brickStarts,
+    vtkUnsignedCharArray* levels = nullptr);
 
   /// True while positions are decoded on demand (nothing materialized).
   bool IsDecoding() const { return !this->Materialized.load(std::memory_order_acquire); }
@@ -123,6 +125,7 @@ protected:
   vtkSmartPointer<vtkUnsignedShortArray> Local;
   vtkSmartPointer<vtkTypeInt64Array> BrickKeys;
   vtkSmartPointer<vtkIdTypeArray> BrickStarts;
+  vtkSmartPointer<vtkUnsignedCharArray> Levels;
   // Raw views of the arrays above, for the decode hot path.
   const unsigned char* Offsets8 = nullptr;
   const unsigned short* Offsets16 = nullptr;
@@ -130,6 +133,7 @@ protected:
   const unsigned short* LocalData = nullptr;
   const vtkTypeInt64* BrickKeyData = nullptr;
   const vtkIdType* BrickStartData = nullptr;
+  const unsigned char* LevelData = nullptr;
   vtkIdType NumberOfBricks = 0;
 
   std::vector<double> Buffer;

@@ -317,7 +317,8 @@ public:
     Barycentric(onSurface, this->M.Corner(triangle, 0), this->M.Corner(triangle, 1),
       this->M.Corner(triangle, 2), bary);
     const Vec3& plane = this->M.Normal[triangle];
-    const int bits = this->G.BitsPerAxis;
+    // Adaptive O-buffers keep BitsPerAxis bits inside the sample's subcell.
+    const int bits = this->O.Mode == 2 ? SampleBits(this->G.BitsPerAxis, level) : this->G.BitsPerAxis;
     double offset[3];
     for (int a = 0; a < 3; ++a)
     {

@@ -292,6 +292,10 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
   vtkNew<vtkOBufferBuilder> builder;
   builder->SetGrid(grid);
   builder->SetCellRule(vtkOBufferBuilder::KEEP_ALL);
+  if (this->Mode == ADAPTIVE && grid.BitsPerAxis > 0)
+  {
+    builder->SetMaximumLevel(this->MaximumLevel);
+  }
   builder->SetNumberOfSamples(m);
   vtkNew<vtkFloatArray> normals;
   normals->SetName("Normals");
@@ -304,7 +308,7 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
     for (vtkIdType i = begin; i < end; ++i)
     {
       const obuffer::MeshSample& s = samples[static_cast<size_t>(i)];
-      builder->SetSample(i, s.GridPoint, s.Offset);
+      builder->SetSample(i, s.GridPoint, s.Offset, builder->GetMaximumLevel() > 0 ? s.Level : 0);
       normals->SetTypedTuple(i, s.Normal);
       errors->SetValue(i, s.Error);
     }

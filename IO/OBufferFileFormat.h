@@ -17,12 +17,13 @@
  *   96 int64      number of samples
  *   104 int64     number of non-empty bricks
  *   112 uint32    number of attribute arrays
- *   116 uint32    flags, 0
+ *   116 uint32    flags: bit 1 (value 2) = adaptive, the LEVL section is present; every other
+ *                 bit is 0
  *   120 uint32    reserved, 0
  *   124 uint32    CRC-32 of bytes 0..123
  *
- * Sections follow in this order: BKEY, BCNT, LOCI, OFFS, then one ATTR per attribute array,
- * then END. Each is a 32-byte section header and its payload:
+ * Sections follow in this order: BKEY, BCNT, LOCI, LEVL (adaptive files only), OFFS, then one
+ * ATTR per attribute array, then END. Each is a 32-byte section header and its payload:
  *   0  char[4]    tag
  *   4  uint16     codec: 0 stored as is, 1 zlib
  *   6  uint16     shuffle element size: 1 none, else the bytes were shuffled (all first bytes
@@ -35,7 +36,9 @@
  *   BKEY  int64 per brick: brick key (x fastest over bricks of 16^3, or 64^2 in 2D), increasing
  *   BCNT  uint32 per brick: number of samples in the brick (each > 0, summing to the samples)
  *   LOCI  the 12-bit index of each sample's grid point inside its brick, bit-packed LSB first
- *   OFFS  bits > 0: dimension x bits bits per sample, bit-packed LSB first, axis fastest;
+ *   LEVL  uint8 per sample: its refinement level, 0..8
+ *   OFFS  bits > 0: dimension x bits bits per sample, bit-packed LSB first, axis fastest; in an
+ *         adaptive file a sample of level L has bits + L bits per axis (at most 16);
  *         bits = 0: float32 per axis
  *   ATTR  uint16 name length, name (UTF-8), uint32 VTK type id, uint32 components,
  *         int64 tuples (= samples), int32 attribute role (-1 none, else vtkDataSetAttributes
@@ -66,6 +69,8 @@ constexpr std::uint32_t SectionHeaderSize = 32;
 constexpr std::uint32_t MaximumAttributeArrays = 4096;
 constexpr std::uint32_t MaximumNameLength = 4096;
 constexpr std::uint32_t MaximumComponents = 4096;
+/// Header flag: the file holds an adaptive O-buffer (a LEVL section).
+constexpr std::uint32_t FlagAdaptive = 2;
 /// zlib's worst-case expansion ratio is 1032:1; anything claiming more is corrupt.
 constexpr std::uint64_t MaximumZlibRatio = 1032;
 

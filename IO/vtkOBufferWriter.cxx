@@ -11,6 +11,7 @@
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkTypeInt64Array.h"
+#include "vtkUnsignedCharArray.h"
 #include "vtkUnsignedShortArray.h"
 #include "vtk_zlib.h"
 
@@ -141,7 +142,8 @@ void vtkOBufferWriter::WriteData()
     vtkAbstractArray* array = pd->GetAbstractArray(i);
     const char* name = array->GetName() ? array->GetName() : "";
     if (!strcmp(name, vtkOBuffer::OffsetsArrayName()) ||
-      !strcmp(name, vtkOBuffer::LocalIndexArrayName()))
+      !strcmp(name, vtkOBuffer::LocalIndexArrayName()) ||
+      !strcmp(name, vtkOBuffer::LevelsArrayName()))
     {
       continue;
     }
@@ -172,6 +174,8 @@ void vtkOBufferWriter::WriteData()
   fmt::PutU64(header + 96, static_cast<std::uint64_t>(n));
   fmt::PutU64(header + 104, static_cast<std::uint64_t>(nb));
   fmt::PutU32(header + 112, static_cast<std::uint32_t>(attributes.size()));
+  vtkUnsignedCharArray* levels = input->GetLevelsArray();
+  fmt::PutU32(header + 116, levels ? fmt::FlagAdaptive : 0u);
   fmt::PutU32(header + 124, static_cast<std::uint32_t>(crc32(0L, header, 124)));
   out.append(reinterpret_cast<const char*>(header), sizeof(header));
 
@@ -210,6 +214,10 @@ void vtkOBufferWriter::WriteData()
     bits.Flush();
     ok = ok && AppendSection(out, "LOCI", packed.data(), packed.size(), 1, level);
   }
+  if (levels)
+  {
+    ok = ok && AppendSection(out, "LEVL", levels->GetPointer(0), static_cast<std::uint64_t>(n), 1, level);
+  }
   {
     vtkDataArray* offsets = input->GetOffsetsArray();
     std::vector<unsigned char> packed;
@@ -217,10 +225,12 @@ void vtkOBufferWriter::WriteData()
     {
       packed.reserve(static_cast<size_t>(fmt::PackedSize(n * d, grid.BitsPerAxis)));
       fmt::BitWriter bits(packed);
+      const unsigned char* l = levels ? levels->GetPointer(0) : nullptr;
       for (vtkIdType v = 0; v < n * d; ++v)
       {
-        bits.Put(static_cast<std::uint32_t>(offsets->GetComponent(v / d, static_cast<int>(v % d))),
-          grid.BitsPerAxis);
+        const vtkIdType i = v / d;
+        bits.Put(static_cast<std::uint32_t>(offsets->GetComponent(i, static_cast<int>(v % d))),
+          obuffer::SampleBits(grid.BitsPerAxis, l ? l[i] : 0));
       }
       bits.Flush();
       ok = ok && AppendSection(out, "OFFS", packed.data(), packed.size(), 1, level);

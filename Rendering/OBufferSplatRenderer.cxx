@@ -92,17 +92,25 @@ public:
       this->Step[a] = { m[a] * g.Spacing[a], m[4 + a] * g.Spacing[a], m[8 + a] * g.Spacing[a],
         m[12 + a] * g.Spacing[a] };
     }
-    // Equation 2's tables: the clip-space displacement of every quantized offset level.
+    // Equation 2's tables: the clip-space displacement of every quantized offset, per axis
+    // and per refinement level (adaptive O-buffers quantize a level-L sample with b + L bits).
     if (g.BitsPerAxis > 0)
     {
-      const int levels = 1 << g.BitsPerAxis;
-      for (int a = 0; a < 3; ++a)
+      const int top = in.Levels ? std::max(0, std::min(MaximumLevel, in.MaximumLevel)) : 0;
+      this->Table.resize(static_cast<size_t>(top + 1));
+      for (int level = 0; level <= top; ++level)
       {
-        this->Table[a].resize(static_cast<size_t>(levels));
-        for (int q = 0; q < levels; ++q)
+        const int bits = SampleBits(g.BitsPerAxis, level);
+        const int count = 1 << bits;
+        for (int a = 0; a < 3; ++a)
         {
-          this->Table[a][static_cast<size_t>(q)] =
-            Scale(this->Step[a], DequantizeOffset(static_cast<std::uint32_t>(q), g.BitsPerAxis));
+          auto& table = this->Table[static_cast<size_t>(level)][a];
+          table.resize(static_cast<size_t>(count));
+          for (int q = 0; q < count; ++q)
+          {
+            table[static_cast<size_t>(q)] =
+              Scale(this->Step[a], DequantizeOffset(static_cast<std::uint32_t>(q), bits));
+          }
         }
       }
     }
@@ -375,11 +383,12 @@ public:
       {
         c = Add(c, Scale(this->Step[2], z));
       }
+      const auto& tables = this->Table[this->In.Levels ? this->In.Levels[i] : 0];
       for (int a = 0; a < d; ++a)
       {
         const std::uint32_t q = this->In.Offsets8 ? this->In.Offsets8[d * i + a]
                                                   : this->In.Offsets16[d * i + a];
-        c = Add(c, this->Table[a][q]);
+        c = Add(c, tables[a][q]);
       }
     }
     else
@@ -400,7 +409,7 @@ public:
           {
             const std::uint32_t q = this->In.Offsets8 ? this->In.Offsets8[d * i + a]
                                                       : this->In.Offsets16[d * i + a];
-            o = DequantizeOffset(q, g.BitsPerAxis);
+            o = DequantizeOffset(q, SampleBits(g.BitsPerAxis, this->In.Levels ? this->In.Levels[i] : 0));
           }
         }
         world[a] = g.Origin[a] + (static_cast<double>(fb.Corner[a] + local[a]) + o) * g.Spacing[a];
@@ -563,7 +572,7 @@ private:
   float Threshold = 0.995f;
   Vec4 Origin;
   Vec4 Step[3];
-  std::vector<Vec4> Table[3];
+  std::vector<std::array<std::vector<Vec4>, 3>> Table; // [level][axis][quantized offset]
   double CellPixels = 1.0;
   double SurfaceCellPixels = 1.0;
   double EyeGrid[3];

@@ -51,6 +51,10 @@ struct SplatInput
   const std::uint8_t* Offsets8 = nullptr;  ///< one of the three, Dimension per sample
   const std::uint16_t* Offsets16 = nullptr;
   const float* OffsetsFloat = nullptr;
+  /// Adaptive O-buffers: each sample's level (its offsets have BitsPerAxis + level bits), and
+  /// the largest level present. Null: every sample has level 0.
+  const std::uint8_t* Levels = nullptr;
+  int MaximumLevel = 0;
   /// Classified samples: colour (rgb in [0, 1]) and opacity per sample. Opacity 0: invisible.
   const float* Color = nullptr;
   const float* Opacity = nullptr;

@@ -307,13 +307,19 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
     for (vtkIdType i = b; i < e; ++i)
     {
       const int c = in.Component[static_cast<size_t>(i)];
-      const double s = scalars->GetComponent(i, 0);
+      double s = scalars->GetComponent(i, 0);
       float* rgb = in.Color.data() + 3 * i;
       double a;
       if (!std::isfinite(s))
       {
-        in.Opacity[static_cast<size_t>(i)] = 0.0f;
-        continue;
+        // A surface merged without the scalar array (vtkMergeOBuffers fills NaN) is drawn at
+        // scalar 0 of its component's functions; a volume sample without a value is empty.
+        if (!this->SurfaceComponent[c])
+        {
+          in.Opacity[static_cast<size_t>(i)] = 0.0f;
+          continue;
+        }
+        s = 0.0;
       }
       // A volume sample stands for the scalars across its cell, s -+ |grad s| cell / 2: its
       // opacity and colour are the transfer functions' averages over that range, which keeps
@@ -466,6 +472,11 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   else
   {
     input.OffsetsFloat = vtkFloatArray::SafeDownCast(offsets)->GetPointer(0);
+  }
+  if (vtkUnsignedCharArray* levels = ob->GetLevelsArray())
+  {
+    input.Levels = levels->GetPointer(0);
+    input.MaximumLevel = static_cast<int>(levels->GetValueRange()[1]);
   }
   input.Color = in.Color.data();
   input.Opacity = in.Opacity.data();

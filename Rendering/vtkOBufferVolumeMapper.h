@@ -99,7 +99,8 @@ public:
   ///@}
 
   ///@{
-  /// Draw component c (0..3) as a surface: disk footprints, opacity as given. Default: none.
+  /// Draw component c (0..3) as a surface: disk footprints, opacity as given; its samples
+  /// without a finite scalar (a mesh merged next to a CT) use scalar 0. Default: none.
   void SetSurfaceComponent(int component, bool surface);
   bool GetSurfaceComponent(int component) const;
   ///@}

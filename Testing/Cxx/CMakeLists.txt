@@ -42,3 +42,8 @@ obuffer_add_gtest(TestSplatMapperStability
   LIBRARIES OBuffer::DataModel OBuffer::Rendering VTK::FiltersSources VTK::RenderingCore
     VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle
   LABELS render)
+
+obuffer_add_gtest(TestAdaptiveOBuffer
+  SOURCES TestAdaptiveOBuffer.cxx
+  LIBRARIES OBuffer::DataModel OBuffer::Filters OBuffer::IO VTK::CommonMath VTK::FiltersCore
+    VTK::FiltersSources)
