@@ -22,8 +22,13 @@ public:
   vtkTypeMacro(vtkOBufferAlgorithm, vtkPolyDataAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-  /// The output O-buffer of a port.
+  ///@{
+  /// The output O-buffer of a port (GetOutput hides vtkPolyDataAlgorithm's, which returns the
+  /// same object as a vtkPolyData).
   vtkOBuffer* GetOBufferOutput(int port = 0);
+  vtkOBuffer* GetOutput() { return this->GetOBufferOutput(0); }
+  vtkOBuffer* GetOutput(int port) { return this->GetOBufferOutput(port); }
+  ///@}
 
   vtkTypeBool ProcessRequest(
     vtkInformation* request, vtkInformationVector** inInfo, vtkInformationVector* outInfo) override;

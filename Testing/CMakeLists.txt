@@ -29,6 +29,16 @@ endfunction ()
 
 add_subdirectory(Cxx)
 add_subdirectory(Python)
+
+# An installed OBuffer is found by find_package and builds Examples/Cxx, which then runs.
+add_test(NAME Install.FindPackageExample
+  COMMAND "${CMAKE_COMMAND}"
+    "-DBUILD_DIR=${CMAKE_BINARY_DIR}"
+    "-DSOURCE_DIR=${CMAKE_SOURCE_DIR}"
+    "-DWORK_DIR=${OBUFFER_TEMP_DIR}/install-example"
+    "-DDATA_DIR=${OBUFFER_DATA_DIR}"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/InstallAndBuildExample.cmake")
+set_tests_properties(Install.FindPackageExample PROPERTIES LABELS "install" TIMEOUT 900)
 if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/Fuzz/CMakeLists.txt")
   add_subdirectory(Fuzz)
 endif ()
