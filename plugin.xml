@@ -6,11 +6,12 @@
     1. sources        readers                 O-Buffer Reader           vtkOBufferReader
     2. filters        conversions to O-buffers Mesh To O-Buffer         vtkPolyDataToOBuffer
                                                (Volume To O-Buffer, ... come here)
-                      operations on O-buffers  (Merge O-Buffers comes here: vtkMergeOBuffers)
+                      operations on O-buffers  Merge O-Buffers          vtkMergeOBuffers
                       conversions from them    O-Buffer To Points       vtkOBufferToPolyData
     3. writers        writers                 O-Buffer Writer           vtkOBufferWriter
-    4. representations                        (O-Buffer Splats comes here: an Extension of
-                                               GeometryRepresentation, see the note there)
+    4. representations                        O-Buffer Splats           vtkOBufferSplatsRepresentation
+                                               (an entry of GeometryRepresentation's
+                                               Representation combo, see the note there)
 
   Conventions:
   - Every filter shows in the "O-Buffer" category of the Filters menu (<ShowInMenu>).
@@ -59,8 +60,8 @@
       <Hints>
         <ReaderFactory extensions="obuf"
                        file_description="O-Buffer Files" />
-        <!-- As for Mesh To O-Buffer: samples have no cells. -->
-        <RepresentationType view="RenderView" type="Point Gaussian" />
+        <!-- As for Mesh To O-Buffer: splatted by vtkOBufferVolumeMapper. -->
+        <RepresentationType view="RenderView" type="O-Buffer Splats" />
       </Hints>
     </SourceProxy>
 
@@ -222,10 +223,11 @@
 
       <Hints>
         <ShowInMenu category="O-Buffer" />
-        <!-- Samples are points without cells (vertex cells only on request), which Surface
-             and Points do not draw; Point Gaussian draws points. O-Buffer Splats replaces
-             this once it exists. -->
-        <RepresentationType view="RenderView" type="Point Gaussian" />
+        <!-- The O-buffer's own rendering (section 4). ParaView 5.11 takes the default
+             representation from <RepresentationType type="..."> (an entry of the Representation
+             combo); <Representation type="..."> would name a representation proxy. Samples
+             have no cells, so Surface and Points draw nothing; Point Gaussian also works. -->
+        <RepresentationType view="RenderView" type="O-Buffer Splats" />
       </Hints>
     </SourceProxy>
 
@@ -234,9 +236,218 @@
 
     <!-- ============================ 2b. operations on O-buffers ======================== -->
 
-    <!-- Merge O-Buffers (vtkMergeOBuffers) comes here: a SourceProxy with a repeatable
-         Input (multiple_input="1"), the same DataTypeDomain and InputArrayDomain as
-         "O-Buffer To Points", and <ShowInMenu category="O-Buffer" />. -->
+    <!-- Merge O-Buffers: goes in section 2b (operations on O-buffers) of plugin.xml.
+         The input is repeatable like ParaView's Append Geometry (AddInputConnection /
+         RemoveAllInputs, multiple_input="1"). Unlike O-Buffer To Points it carries no
+         InputArrayDomain on OBufferOffsets: plain meshes and point clouds are accepted too and
+         converted on the way. Input Names uses the pattern of ParaView's Group Datasets
+         (SetInputName with use_index, the pipeline browser's names as default values). -->
+    <SourceProxy name="MergeOBuffers"
+                 class="vtkMergeOBuffers"
+                 label="Merge O-Buffers">
+      <Documentation
+        short_help="Premix O-buffers, meshes and point clouds into one 3D nonuniform O-buffer."
+        long_help="Merge volumes, meshes, point clouds and depth images, each an O-buffer or converted on the way, into one 3D nonuniform O-buffer on one base grid, each sample remembering its source.">
+        Premixes several models into one 3D O-buffer on one base grid (paper, section 7), so
+        that a single splatting pass renders them in visibility order. Every input that is an
+        O-buffer (Mesh To O-Buffer, Volume To O-Buffer, the O-Buffer Reader, another Merge
+        O-Buffers) is taken as it is; any other polygonal data (a mesh or a point cloud) is
+        converted on the way onto the output grid. Each sample goes to its own position on the
+        output grid: offsets are re-quantized, never resampled, so a sample is off by at most
+        sqrt(3)/2 x 2^-bits cells, and a voxel on a grid point stays on it. By default the grid
+        is the one of the O-buffer input with the smallest cells, moved by whole cells to cover
+        every input. Where samples of different inputs share a cell, Cell Rule decides what is
+        kept; one input's own samples are never thinned. Every sample carries the point array
+        SourceId (the input's index; a merged input keeps its own sources after those of the
+        inputs before it), and the field array SourceNames names each source, so a renderer
+        can give each source its own colour, opacity and shading. Point arrays are merged by
+        name; a sample whose input lacks an array gets NaN (floating types) or 0 (integers),
+        and the field array SourceHasArray records which source had which array.
+      </Documentation>
+
+      <InputProperty name="Input"
+                     command="AddInputConnection"
+                     clean_command="RemoveAllInputs"
+                     multiple_input="1">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type" composite_data_supported="0">
+          <DataType value="vtkPolyData" />
+        </DataTypeDomain>
+        <Documentation>
+          The models to merge, in order (the order gives the source ids): O-buffers, and
+          polygonal meshes or point clouds, which are converted on the way.
+        </Documentation>
+      </InputProperty>
+
+      <StringVectorProperty name="InputNames"
+                            command="SetInputName"
+                            clean_command="RemoveAllInputNames"
+                            number_of_elements_per_command="1"
+                            repeat_command="1"
+                            use_index="1"
+                            panel_visibility="advanced">
+        <RegistrationNamesDomain name="names_list"
+                                 registration_group="sources">
+          <RequiredProperties>
+            <Property name="Input" function="Proxies" />
+          </RequiredProperties>
+        </RegistrationNamesDomain>
+        <Documentation>
+          Name of each input's source in the field array SourceNames; by default the names of
+          the inputs in the Pipeline Browser. An input that is itself a merge keeps the names
+          of its sources.
+        </Documentation>
+      </StringVectorProperty>
+
+      <IntVectorProperty name="CellRule"
+                         command="SetCellRule"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Keep All" />
+          <Entry value="1" text="Keep Nearest" />
+          <Entry value="2" text="Keep By Priority" />
+        </EnumerationDomain>
+        <Documentation>
+          What is kept where samples of different inputs fall into one grid cell. Keep All:
+          every sample (a nonuniform O-buffer). Keep Nearest: the input whose sample is nearest
+          to the cell's grid point keeps its samples of the cell, the others lose theirs (exact
+          ties keep every tied input, so the result does not depend on the input order). Keep
+          By Priority: the input of highest Input Priorities value keeps its samples (equal
+          priorities: the nearest); without priorities, later inputs win. The samples of one
+          input are never thinned: an input that is nonuniform stays so.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="InputPriorities"
+                            command="SetInputPriority"
+                            clean_command="RemoveAllInputPriorities"
+                            number_of_elements="0"
+                            number_of_elements_per_command="1"
+                            repeat_command="1"
+                            use_index="1">
+        <Documentation>
+          Priority of each input, in input order, for Keep By Priority: larger wins. An input
+          without a value has its index as priority, so with none given later inputs win.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="CellRule"
+                                   value="2" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="BitsPerAxis"
+                         command="SetBitsPerAxis"
+                         number_of_elements="1"
+                         default_values="-1">
+        <IntRangeDomain name="range" min="-1" max="16" />
+        <Documentation>
+          Bits of each quantized offset component of the output: 1 to 16, 0 to keep the offsets
+          as floats, or -1 (default) for the largest of the O-buffer inputs' (float offsets
+          count as the largest; 8 when no input is an O-buffer).
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="GridInput"
+                         command="SetGridInput"
+                         number_of_elements="1"
+                         default_values="-1"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="-1" />
+        <Documentation>
+          Index of the 3D O-buffer input whose grid the output uses (its spacing, its origin
+          moved by whole cells), when Spacing is not set: choose a CT here to keep its voxels on
+          grid points. -1 (default): the O-buffer input with the smallest cells.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="Spacing"
+                            command="SetSpacing"
+                            number_of_elements="3"
+                            default_values="0 0 0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0 0 0" />
+        <Documentation>
+          Explicit size of a grid cell along x, y and z (world units), used instead of an
+          input's grid when all three components are greater than zero. (0, 0, 0) means unset.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="Bounds"
+                            command="SetBounds"
+                            number_of_elements="6"
+                            default_values="1 -1 1 -1 1 -1"
+                            panel_visibility="advanced">
+        <Documentation>
+          Box the grid covers: (xmin, xmax, ymin, ymax, zmin, zmax). The default, with every
+          minimum greater than its maximum, means unset: the union of the inputs' bounds.
+          Samples outside the grid are dropped, with a warning that counts them.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="Resolution"
+                         command="SetResolution"
+                         number_of_elements="1"
+                         default_values="256"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1" />
+        <Documentation>
+          Number of grid cells along the longest axis of the box, used only when no input is a
+          3D O-buffer and Spacing is not set.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="ConversionMode"
+                         command="SetConversionMode"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Uniform" />
+          <Entry value="1" text="Nonuniform" />
+          <Entry value="2" text="Adaptive" />
+        </EnumerationDomain>
+        <Documentation>
+          Mode of the conversion of inputs that are not O-buffers, as in Mesh To O-Buffer:
+          Uniform keeps one sample per cell (for point clouds the point nearest to the grid
+          point), Nonuniform keeps every point of a cloud and refines a mesh where it bends.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfRemovedSamples"
+                            command="GetNumberOfRemovedSamples"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Samples of the last run removed by the cell rule.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfDroppedSamples"
+                            command="GetNumberOfDroppedSamples"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Samples (and points of converted inputs) of the last run that fell outside the grid.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <Hints>
+        <ShowInMenu category="O-Buffer" />
+        <!-- As for Mesh To O-Buffer: the O-buffer's own rendering, each source with its own
+             transfer functions by SourceId. -->
+        <RepresentationType view="RenderView" type="O-Buffer Splats" />
+      </Hints>
+    </SourceProxy>
 
     <!-- O-Buffer Error Metrics (vtkOBufferErrorMetrics). Goes into section 2b, "operations on
          O-buffers", of plugin.xml. Its output is a plain point cloud with vertex cells (not an
@@ -487,19 +698,527 @@
   <!-- ================================================================================== -->
   <!-- 4. Representations                                                                  -->
   <!-- ================================================================================== -->
-  <!-- O-Buffer Splats comes here, as in ParaView's Examples/Plugins/Representation:
-         <ProxyGroup name="representations">
-           <RepresentationProxy name="OBufferSplatsRepresentation" class="..." .../>
-           <Extension name="GeometryRepresentation">
-             <RepresentationType subproxy="OBufferSplatsRepresentation" text="O-Buffer Splats" .../>
-             ...
-           </Extension>
-           (and the same Extension for GeometryRepresentationWithFaces, UnstructuredGridRepresentation)
-         </ProxyGroup>
-       and, to make it the default for the O-buffer proxies above, in their <Hints> in place
-       of the Point Gaussian one (ParaView 5.11 reads <RepresentationType type="..."> as an
-       entry of the Representation combo, <Representation type="..."> as the name of a
-       representation proxy):
-         <RepresentationType view="RenderView" type="O-Buffer Splats" />                -->
+  <ProxyGroup name="representations">
+
+    <!-- The representation behind "O-Buffer Splats": not used directly, but through the
+         Extension of GeometryRepresentation below (ParaView shows vtkPolyData, hence every
+         O-buffer, with GeometryRepresentation). Its properties with the names of the Surface
+         representation's (ColorArrayName, LookupTable, DiffuseColor, Opacity, Ambient,
+         Diffuse, Specular, SpecularPower, Position, ...) are shared with it, so the colour
+         and lighting controls act on both. -->
+    <RepresentationProxy name="OBufferSplatsRepresentation"
+                         class="vtkOBufferSplatsRepresentation"
+                         processes="client|renderserver|dataserver">
+      <Documentation
+        short_help="Splat an O-buffer with vtkOBufferVolumeMapper."
+        long_help="Draw an O-buffer by object-order splatting in visibility order (vtkOBufferVolumeMapper), coloured and made transparent by the colour map and opacity transfer function of the chosen point array.">
+        Draws an O-buffer the way the paper does (sections 4 and 7): its samples are warped
+        through the base grid in visibility order and splatted with disk (surfaces) or
+        Gaussian (volumes) footprints, composited front to back with "over", behind the
+        opaque geometry of the view. The samples are classified by the colour array's colour
+        map and opacity transfer function (the colour map editor edits both); without a
+        colour array every sample has the solid colour and opacity. Only O-buffers are drawn:
+        for any other input the outline is shown, with an error.
+      </Documentation>
+
+      <InputProperty name="Input"
+                     command="SetInputConnection">
+        <DataTypeDomain name="input_type" composite_data_supported="0">
+          <DataType value="vtkPolyData" />
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array_any"
+                          attribute_type="point"
+                          optional="1" />
+        <Documentation>
+          The O-buffer: polygonal data carrying the O-buffer arrays.
+        </Documentation>
+      </InputProperty>
+
+      <IntVectorProperty name="Visibility"
+                         command="SetVisibility"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Show or hide the representation.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="ForceUseCache"
+                         command="SetForceUseCache"
+                         number_of_elements="1"
+                         default_values="0"
+                         is_internal="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Cache irrespective of the view (comparative views), as ParaView's representations do.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="ForcedCacheKey"
+                            command="SetForcedCacheKey"
+                            number_of_elements="1"
+                            default_values="none"
+                            is_internal="1">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          The cache key used when ForceUseCache is on.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <StringVectorProperty name="ColorArrayName"
+                            command="SetInputArrayToProcess"
+                            number_of_elements="5"
+                            element_types="0 0 0 0 2"
+                            no_custom_default="1">
+        <RepresentedArrayListDomain name="array_list"
+                                    input_domain_name="input_array_any">
+          <RequiredProperties>
+            <Property name="Input" function="Input" />
+          </RequiredProperties>
+        </RepresentedArrayListDomain>
+        <Documentation>
+          The point array that classifies the samples (colour and opacity). A
+          multi-component array is mapped as the colour map maps it: one component or the
+          magnitude. None: the solid colour and opacity.
+        </Documentation>
+      </StringVectorProperty>
+
+      <ProxyProperty name="LookupTable"
+                     command="SetColor">
+        <ProxyGroupDomain name="groups">
+          <Group name="transfer_functions" />
+        </ProxyGroupDomain>
+        <Documentation>
+          The colour transfer function of the colour array, on every component (SourceId) of
+          the O-buffer.
+        </Documentation>
+      </ProxyProperty>
+
+      <ProxyProperty name="ScalarOpacityFunction"
+                     command="SetScalarOpacity">
+        <ProxyGroupDomain name="groups">
+          <Group name="piecewise_functions" />
+        </ProxyGroupDomain>
+        <Documentation>
+          The opacity transfer function of the colour array, on every component. Surface
+          samples take its value as their opacity; volume samples take it per
+          ScalarOpacityUnitDistance and are corrected for their cell's size.
+        </Documentation>
+      </ProxyProperty>
+
+      <DoubleVectorProperty name="ScalarOpacityUnitDistance"
+                            command="SetOpacityUnitDistance"
+                            number_of_elements="1"
+                            default_values="0">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>
+          The distance (world units) over which a volume reaches the opacity that the opacity
+          transfer function gives. 0 means one grid cell of the O-buffer (the cube root of
+          its cell volume), so that every volume sample keeps the function's value.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="DiffuseColor"
+                            command="SetDiffuseColor"
+                            number_of_elements="3"
+                            default_values="1 1 1">
+        <DoubleRangeDomain name="range" min="0 0 0" max="1 1 1" />
+        <Documentation>
+          The colour of every sample when no colour array is chosen (Solid Color).
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="Opacity"
+                            command="SetOpacity"
+                            number_of_elements="1"
+                            default_values="1">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+        <Documentation>
+          The opacity of every sample when no colour array is chosen (Solid Color). With a
+          colour array the opacity transfer function decides.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="Shade"
+                         command="SetShade"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Shade the samples with the headlight from their normals (the point array
+          "Normals": surface normals of meshes, gradient directions of volumes), two-sided;
+          samples without normals are not shaded.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="Ambient"
+                            command="SetAmbient"
+                            number_of_elements="1"
+                            default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+        <Documentation>
+          Ambient coefficient of the shading.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="Diffuse"
+                            command="SetDiffuse"
+                            number_of_elements="1"
+                            default_values="1">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+        <Documentation>
+          Diffuse coefficient of the shading.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="Specular"
+                            command="SetSpecular"
+                            number_of_elements="1"
+                            default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+        <Documentation>
+          Specular coefficient of the shading.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="SpecularPower"
+                            command="SetSpecularPower"
+                            number_of_elements="1"
+                            default_values="100">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+        <Documentation>
+          Specular exponent of the shading.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="Position"
+                            command="SetPosition"
+                            number_of_elements="3"
+                            default_values="0 0 0">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          Translation of the O-buffer.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="Scale"
+                            command="SetScale"
+                            number_of_elements="3"
+                            default_values="1 1 1">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          Scale of the O-buffer along x, y and z.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="Orientation"
+                            command="SetOrientation"
+                            number_of_elements="3"
+                            default_values="0 0 0">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          Rotation of the O-buffer about x, y and z (degrees).
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="Origin"
+                            command="SetOrigin"
+                            number_of_elements="3"
+                            default_values="0 0 0">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          Centre of rotation and scaling.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="Pickable"
+                         command="SetPickable"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Whether the O-buffer can be picked.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="AutomaticSurfaceComponents"
+                         command="SetAutomaticSurfaceComponents"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Decide from the data which components (values 0..3 of the point array SourceId, 0
+          without it) are drawn as surfaces: a component is a volume when its samples carry
+          the gradient magnitude array that Volume To O-Buffer writes (for a merged O-buffer,
+          as its field array SourceHasArray records), and a surface otherwise (meshes, point
+          clouds, depth images). Off: Surface Components decides.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="SurfaceComponents"
+                         command="SetSurfaceComponents"
+                         number_of_elements="4"
+                         default_values="1 1 1 1">
+        <IntRangeDomain name="range" min="0 0 0 0" max="1 1 1 1" />
+        <Documentation>
+          For components 0..3 (SourceId; sources above 3 share component 3): 1 draws the
+          component as a surface (disk footprints, opacity as the transfer function gives it),
+          0 as a volume (Gaussian footprints, opacity per unit distance). Used when Automatic
+          Surface Components is off.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="AutomaticSurfaceComponents"
+                                   value="0" />
+        </Hints>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="SurfaceFootprint"
+                            command="SetSurfaceFootprint"
+                            number_of_elements="1"
+                            default_values="0.8">
+        <DoubleRangeDomain name="range" min="0.25" max="4" />
+        <Documentation>
+          Radius of the disk of a surface sample, in projected grid cells.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="VolumeFootprint"
+                            command="SetVolumeFootprint"
+                            number_of_elements="1"
+                            default_values="0.75">
+        <DoubleRangeDomain name="range" min="0.25" max="4" />
+        <Documentation>
+          Size of the Gaussian of a volume sample: its sigma is 0.6 times this, in projected
+          grid cells.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="UseLookupTableWarping"
+                         command="SetUseLookupTableWarping"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Warp the samples incrementally with lookup tables over the quantized offsets (the
+          paper's equations 1-2) instead of transforming each decoded position. The image is
+          the same; only the work differs.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="SkipTransparentBricks"
+                         command="SetSkipTransparentBricks"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Never visit bricks whose scalar range the opacity transfer function makes fully
+          transparent.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="CullOutsideFrustum"
+                         command="SetCullOutsideFrustum"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Skip the bricks outside the view frustum.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="EarlyTermination"
+                         command="SetEarlyTermination"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Stop compositing into a pixel once it is opaque.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="IntermixIntersectingGeometry"
+                         command="SetIntermixIntersectingGeometry"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Hide the samples behind the opaque geometry of the view (its depth buffer), so that
+          the O-buffer mixes with surfaces shown in the same view.
+        </Documentation>
+      </IntVectorProperty>
+
+      <StringVectorProperty name="SourceArrayName"
+                            command="SetSourceArrayName"
+                            number_of_elements="1"
+                            default_values="SourceId">
+        <Documentation>
+          The point array that gives each sample its component (0..3), as Merge O-Buffers
+          writes it. Without it every sample is component 0.
+        </Documentation>
+      </StringVectorProperty>
+
+      <StringVectorProperty name="GradientMagnitudeArrayName"
+                            command="SetGradientMagnitudeArrayName"
+                            number_of_elements="1"
+                            default_values="GradientMagnitude">
+        <Documentation>
+          The point array of scalar gradient magnitudes of volume samples (Volume To
+          O-Buffer writes it). Volume samples are then classified by the transfer functions'
+          average across their cell, which keeps sharp opacity functions from showing the
+          slices; it also marks the volume components for Automatic Surface Components.
+          Empty: classification at the sample's value.
+        </Documentation>
+      </StringVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfSplatSamples"
+                            command="GetNumberOfSamples"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Samples of the O-buffer drawn in the last render (0 where none is present).
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfSamplesSplatted"
+                            command="GetLastSamplesSplatted"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Samples that the last render splatted (the others were transparent, outside the
+          view, behind opaque pixels, or in skipped bricks).
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfBricks"
+                            command="GetLastNumberOfBricks"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Non-empty bricks of the O-buffer in the last render.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfBricksTransparent"
+                            command="GetLastBricksTransparent"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Bricks that the last render skipped as fully transparent.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfBricksCulled"
+                            command="GetLastBricksCulled"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Bricks that the last render culled outside the view frustum.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IntVectorProperty name="SplatsDrawnInOverlay"
+                         command="GetLastRenderedInOverlay"
+                         number_of_elements="1"
+                         default_values="0"
+                         information_only="1">
+        <SimpleIntInformationHelper />
+        <Documentation>
+          1 when the last render drew the splats in the overlay step, over the translucent
+          geometry, because the view peeled it (Depth Peeling with Depth Peeling For
+          Volumes); 0 when they were drawn in the volume pass.
+        </Documentation>
+      </IntVectorProperty>
+    </RepresentationProxy>
+
+    <!-- "O-Buffer Splats" in the Representation combo of polygonal data (every O-buffer), as
+         ParaView's Examples/Plugins/Representation and Plugins/StreamLinesRepresentation add
+         theirs. No subtype: that would be passed to a "SetRepresentation" of the subproxy,
+         which this one does not have. O-buffers are always vtkPolyData, which ParaView shows
+         with GeometryRepresentation only, so the other composite representations
+         (UnstructuredGridRepresentation, ...) are not extended. -->
+    <Extension name="GeometryRepresentation">
+      <Documentation>
+        Adds O-Buffer Splats (vtkOBufferSplatsRepresentation) to the representation types of
+        polygonal data.
+      </Documentation>
+      <RepresentationType subproxy="OBufferSplatsRepresentation"
+                          text="O-Buffer Splats" />
+      <SubProxy>
+        <Proxy name="OBufferSplatsRepresentation"
+               proxygroup="representations"
+               proxyname="OBufferSplatsRepresentation" />
+        <ShareProperties subproxy="SurfaceRepresentation">
+          <Exception name="Input" />
+          <Exception name="Visibility" />
+        </ShareProperties>
+        <ExposedProperties>
+          <!-- Set by ColorBy to the colour array's opacity function (GetOpacityTransferFunction),
+               edited in the colour map editor; not a panel widget of its own. -->
+          <Property name="ScalarOpacityFunction"
+                    panel_visibility="never" />
+          <!-- What the last render did (information only; for scripts and tests). -->
+          <Property name="NumberOfSplatSamples"
+                    panel_visibility="never" />
+          <Property name="NumberOfSamplesSplatted"
+                    panel_visibility="never" />
+          <Property name="NumberOfBricks"
+                    panel_visibility="never" />
+          <Property name="NumberOfBricksTransparent"
+                    panel_visibility="never" />
+          <Property name="NumberOfBricksCulled"
+                    panel_visibility="never" />
+          <Property name="SplatsDrawnInOverlay"
+                    panel_visibility="never" />
+          <PropertyGroup label="O-Buffer Splats">
+            <Property name="Shade" />
+            <Property name="ScalarOpacityUnitDistance"
+                      panel_visibility="advanced" />
+            <Property name="AutomaticSurfaceComponents"
+                      panel_visibility="advanced" />
+            <Property name="SurfaceComponents"
+                      panel_visibility="advanced" />
+            <Property name="SurfaceFootprint"
+                      panel_visibility="advanced" />
+            <Property name="VolumeFootprint"
+                      panel_visibility="advanced" />
+            <Property name="UseLookupTableWarping"
+                      panel_visibility="advanced" />
+            <Property name="SkipTransparentBricks"
+                      panel_visibility="advanced" />
+            <Property name="CullOutsideFrustum"
+                      panel_visibility="advanced" />
+            <Property name="EarlyTermination"
+                      panel_visibility="advanced" />
+            <Property name="IntermixIntersectingGeometry"
+                      panel_visibility="advanced" />
+            <Property name="SourceArrayName"
+                      panel_visibility="advanced" />
+            <Property name="GradientMagnitudeArrayName"
+                      panel_visibility="advanced" />
+            <Hints>
+              <PropertyWidgetDecorator type="GenericDecorator"
+                                       mode="visibility"
+                                       property="Representation"
+                                       value="O-Buffer Splats" />
+            </Hints>
+          </PropertyGroup>
+        </ExposedProperties>
+      </SubProxy>
+    </Extension>
+
+  </ProxyGroup>
 
 </ServerManagerConfiguration>

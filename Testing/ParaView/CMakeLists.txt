@@ -34,3 +34,22 @@ set_tests_properties(ParaView.OBufferPlugin PROPERTIES
   TIMEOUT 600
   # No user settings (--dr), no plugins from the environment: only the plugin under test.
   ENVIRONMENT "PV_PLUGIN_PATH=;PV_PLUGIN_CONFIG_FILE=")
+
+# "O-Buffer Splats" (Plugin/Representation): default representation, Solid Color, colouring by a
+# point array through the colour map editor's transfer functions, the baseline
+# ParaViewOBufferSplats.png, translucent geometry with depth peeling, a non-O-buffer input.
+add_test(
+  NAME    ParaView.OBufferSplatsRepresentation
+  COMMAND "${obuffer_source_dir}/scripts/paraview-env.sh"
+          "${CMAKE_CURRENT_SOURCE_DIR}/with-display.sh"
+          "$<TARGET_FILE:ParaView::pvpython>" --dr --force-offscreen-rendering
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestOBufferSplatsRepresentation.py"
+          --plugin       "$<TARGET_FILE:OBuffer>"
+          --data         "${OBUFFER_DATA_DIR}"
+          --baseline-dir "${OBUFFER_DATA_DIR}/Baseline"
+          --temp-dir     "${obuffer_paraview_temp_dir}"
+          --threshold    "${OBUFFER_PARAVIEW_IMAGE_THRESHOLD}")
+set_tests_properties(ParaView.OBufferSplatsRepresentation PROPERTIES
+  LABELS "paraview;render"
+  TIMEOUT 600
+  ENVIRONMENT "PV_PLUGIN_PATH=;PV_PLUGIN_CONFIG_FILE=")

@@ -12,9 +12,10 @@ It checks, with ParaView's own plugin manager, proxies, data information, views 
      O-buffer structure, and "O-Buffer To Points" after them still adopts it; the input domains
      accept O-buffers and reject a bare point cloud; writer and reader factories pick the .obuf
      proxies and a file written by one reads back the same;
- (e) the O-buffer renders in a render view (its default representation, Point Gaussian, since
-     samples have no cells) and the decoded points render with the Points representation; both
-     images are compared with the baselines by vtkTesting (ParaView's VTK).
+ (e) the O-buffer's default representation is O-Buffer Splats; it renders in a render view as
+     Point Gaussian, and the decoded points render with the Points representation; both images
+     are compared with the baselines by vtkTesting (ParaView's VTK). (O-Buffer Splats itself:
+     TestOBufferSplatsRepresentation.py.)
 Any failure raises, so pvpython exits non-zero and ctest reports the test as failed.
 """
 import argparse
@@ -37,7 +38,7 @@ os.makedirs(args.temp_dir, exist_ok=True)
 
 from paraview import servermanager
 from paraview.simple import (
-    Calculator, ColorBy, CreateView, CreateWriter, ExportView, GetActiveViewOrCreate,
+    Calculator, ColorBy, CreateView, CreateWriter, ExportView,
     LoadPlugin, OpenDataFile, PassArrays, PLYReader, Render, SaveScreenshot, Show,
 )
 from vtkmodules.util.misc import calldata_type
@@ -345,9 +346,12 @@ def render_view():
 
 view = render_view()
 display = Show(obuffer, view)
-check(display.Representation == "Point Gaussian",
-      "the O-buffer's default representation is %s, expected Point Gaussian (plugin.xml hint)"
+# The default is O-Buffer Splats (TestOBufferSplatsRepresentation.py draws that); this baseline
+# is of Point Gaussian, which also draws the samples.
+check(display.Representation == "O-Buffer Splats",
+      "the O-buffer's default representation is %s, expected O-Buffer Splats (plugin.xml hint)"
       % display.Representation)
+display.SetRepresentationType("Point Gaussian")
 view.ResetCamera()
 Render(view)
 compare(view, "ParaViewMeshToOBuffer.png")
