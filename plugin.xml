@@ -4,8 +4,9 @@
 
   Layout (add new proxies in the section of their group, in the same style):
     1. sources        readers                 O-Buffer Reader           vtkOBufferReader
+                                              Range Grid PLY Reader     vtkRangeGridPLYReader
     2. filters        conversions to O-buffers Mesh To O-Buffer         vtkPolyDataToOBuffer
-                                               (Volume To O-Buffer, ... come here)
+                                               Volume To O-Buffer       vtkImageDataToOBuffer
                       operations on O-buffers  Merge O-Buffers          vtkMergeOBuffers
                       conversions from them    O-Buffer To Points       vtkOBufferToPolyData
     3. writers        writers                 O-Buffer Writer           vtkOBufferWriter
@@ -62,6 +63,85 @@
                        file_description="O-Buffer Files" />
         <!-- As for Mesh To O-Buffer: splatted by vtkOBufferVolumeMapper. -->
         <RepresentationType view="RenderView" type="O-Buffer Splats" />
+      </Hints>
+    </SourceProxy>
+
+    <!-- No ReaderFactory hint: ParaView's own PLY reader owns the .ply extension in File >
+         Open, and a second factory for it would make ParaView ask which reader to use for
+         every .ply file. The reader is in the Sources menu (O-Buffer category); its FileName
+         is shown on the panel, with a file chooser. -->
+    <SourceProxy name="RangeGridPLYReader"
+                 class="vtkRangeGridPLYReader"
+                 label="Range Grid PLY Reader">
+      <Documentation
+        short_help="Read a PLY range image (Stanford range_grid) as an image of 3D points."
+        long_help="Read a binary PLY range scan with a range_grid element (such as the Stanford bunny scans) into a num_cols x num_rows image whose pixels hold their 3D points, with an optional pose from a Stanford .conf file.">
+        Reads a range scan stored as binary little-endian PLY with a vertex element and a
+        range_grid element (num_cols x num_rows cells, row-major, each listing 0 or 1 vertex),
+        as the Stanford 3D Scanning Repository's range data are. ParaView's PLY reader keeps
+        only the vertices; this reader keeps the grid: the output is an image of num_cols x
+        num_rows pixels (pixel coordinates, spacing 1) with the point array Points (the
+        pixel's 3D point, NaN where the cell is empty), the mask Valid (1 where there is a
+        point) and every other vertex property (e.g. confidence). With a Conf File Name (a
+        Stanford .conf file), the scan's bmesh line gives its pose and the points are put in
+        world coordinates: world = R^T p + t, R the rotation of the quaternion (q0, q1, q2, q3)
+        = (x, y, z, w). Volume To O-Buffer turns the result into surface samples. ASCII and
+        big-endian files, damaged headers and truncated files are refused with an error that
+        says why.
+      </Documentation>
+
+      <StringVectorProperty name="FileName"
+                            command="SetFileName"
+                            number_of_elements="1"
+                            animateable="0">
+        <FileListDomain name="files" />
+        <Documentation>
+          The PLY range scan to read.
+        </Documentation>
+        <Hints>
+          <FileChooser extensions="ply" file_description="PLY range scans" />
+        </Hints>
+      </StringVectorProperty>
+
+      <StringVectorProperty name="ConfFileName"
+                            command="SetConfFileName"
+                            number_of_elements="1"
+                            default_values=""
+                            animateable="0">
+        <FileListDomain name="files" />
+        <Documentation>
+          Optional Stanford .conf file with the poses of the scans (lines "bmesh file tx ty tz
+          q0 q1 q2 q3"). Empty: the points stay as they are in the file.
+        </Documentation>
+        <Hints>
+          <FileChooser extensions="conf" file_description="Stanford scan poses" />
+        </Hints>
+      </StringVectorProperty>
+
+      <StringVectorProperty name="ScanName"
+                            command="SetScanName"
+                            number_of_elements="1"
+                            default_values=""
+                            panel_visibility="advanced">
+        <Documentation>
+          Name of the scan's bmesh line in the conf file, with or without ".ply". Empty: the
+          file's own name.
+        </Documentation>
+      </StringVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfValidPixels"
+                            command="GetNumberOfValidPixels"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Pixels holding a point in the last read.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <Hints>
+        <ShowInMenu category="O-Buffer" />
       </Hints>
     </SourceProxy>
 
@@ -231,8 +311,313 @@
       </Hints>
     </SourceProxy>
 
-    <!-- Volume To O-Buffer (vtkImageDataToOBuffer) and Unstructured Grid To O-Buffer
-         (vtkUnstructuredGridToOBuffer) come here. -->
+    <SourceProxy name="VolumeToOBuffer"
+                 class="vtkImageDataToOBuffer"
+                 label="Volume To O-Buffer">
+      <Documentation
+        short_help="Convert a volume (CT, MRI) or depth images into a 3D O-buffer."
+        long_help="Convert a regular volume into a 3D O-buffer with one sample per visible voxel (zero offsets on the volume's own grid, with normals and gradient magnitude), or depth images / point images into surface samples through a triangle mesh.">
+        Volumes (paper, section 3: "regular volumes are 3D O-buffers with zero offsets"):
+        every voxel that can be seen becomes a sample on the volume's own grid, so a CT costs
+        what its visible part costs. A voxel is kept when its value lies in Scalar Range (when
+        set) and when the Opacity Function (when set, from Python: filter.OpacityFunction =
+        GetOpacityTransferFunction('name')) gives it an opacity above 0; NaN and infinite
+        values are never kept. The samples carry every point array of the volume, plus
+        Normals (pointing from high to low values, out of bone and skin, computed by central
+        differences as vtkImageGradient does) and GradientMagnitude, for shading. With 8 bits
+        per axis a voxel is decoded 2^-9 cells from its centre (the quantization bound); 0
+        bits store it exactly. Setting Resolution, Spacing or Bounds puts every voxel at its
+        own position on another grid (Nonuniform: all voxels, several per cell on a coarser
+        grid; Uniform: the voxel nearest each grid point).
+        Depth images (an image with one slice whose pixels give 3D points: a Points array,
+        as the Range Grid PLY Reader makes, or depths with a camera in the field arrays
+        CameraIntrinsics fx fy cx cy and CameraToWorld, or in the properties below) become a
+        triangle mesh, two triangles per pixel quad, broken where an edge is longer than Depth
+        Discontinuity pixel footprints (silhouettes), then surface samples as in Mesh To
+        O-Buffer. Several depth images (views) can be inputs at once: they are merged into one
+        O-buffer in world coordinates, each sample tagged with its SourceId.
+      </Documentation>
+
+      <InputProperty name="Input"
+                     command="AddInputConnection"
+                     clean_command="RemoveAllInputs"
+                     multiple_input="1">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type" composite_data_supported="0">
+          <DataType value="vtkImageData" />
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array"
+                          attribute_type="point" />
+        <Documentation>
+          One volume (image data with point scalars), or one or more depth images (one z
+          slice each, with a Points array or depths and a camera).
+        </Documentation>
+      </InputProperty>
+
+      <StringVectorProperty name="SelectInputScalars"
+                            label="Scalars"
+                            command="SetInputArrayToProcess"
+                            number_of_elements="5"
+                            element_types="0 0 0 0 2"
+                            animateable="0">
+        <ArrayListDomain name="array_list"
+                         attribute_type="Scalars"
+                         input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input" />
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>
+          The point array whose values select the voxels and give the normals (volumes), or
+          the depths (depth images with a camera).
+        </Documentation>
+      </StringVectorProperty>
+
+      <IntVectorProperty name="ArrayComponent"
+                         command="SetArrayComponent"
+                         number_of_elements="1"
+                         default_values="0">
+        <IntRangeDomain name="range" min="0" />
+        <Documentation>
+          The component of a multi-component Scalars array to use.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="InputType"
+                         command="SetInputType"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Automatic" />
+          <Entry value="1" text="Volume" />
+          <Entry value="2" text="Depth Image" />
+        </EnumerationDomain>
+        <Documentation>
+          Automatic takes an image with one z slice that has a 3-component Points array or a
+          camera as a depth image, and anything else as a volume.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="ScalarRange"
+                            command="SetScalarRange"
+                            number_of_elements="2"
+                            default_values="1 -1">
+        <Documentation>
+          Volumes: keep the voxels with min &lt;= value &lt;= max. The default (1, -1), with min
+          above max, means unset: every voxel (that the opacity function keeps).
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <ProxyProperty name="OpacityFunction"
+                     command="SetOpacityFunction"
+                     panel_visibility="never">
+        <ProxyGroupDomain name="groups">
+          <Group name="piecewise_functions" />
+        </ProxyGroupDomain>
+        <Documentation>
+          Volumes: keep the voxels whose opacity in this function is above 0 (e.g. the volume
+          representation's opacity transfer function). Set from Python.
+        </Documentation>
+      </ProxyProperty>
+
+      <IntVectorProperty name="Resolution"
+                         command="SetResolution"
+                         number_of_elements="1"
+                         default_values="0">
+        <IntRangeDomain name="range" min="0" />
+        <Documentation>
+          Cells along the longest axis of the bounds. 0: volumes keep their own grid (one
+          grid point per voxel) unless Spacing or Bounds are set; depth images use 256.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="Spacing"
+                            command="SetSpacing"
+                            number_of_elements="3"
+                            default_values="0 0 0">
+        <DoubleRangeDomain name="range" min="0 0 0" />
+        <Documentation>
+          Explicit cell size along x, y and z (world units), used when all three are above 0;
+          samples outside the grid (see Bounds) are dropped and counted. (0, 0, 0): unset.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="Bounds"
+                            command="SetBounds"
+                            number_of_elements="6"
+                            default_values="1 -1 1 -1 1 -1">
+        <Documentation>
+          Box the grid covers: (xmin, xmax, ymin, ymax, zmin, zmax). Unset (every minimum
+          above its maximum, the default): the input's bounds (for a volume, the box of its
+          voxels' cells). For a volume with only Bounds set, the cells keep the volume's
+          spacing.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="BitsPerAxis"
+                         command="SetBitsPerAxis"
+                         number_of_elements="1"
+                         default_values="8">
+        <IntRangeDomain name="range" min="0" max="16" />
+        <Documentation>
+          Bits of each quantized offset component: 1 to 16, or 0 for float offsets. With b
+          bits a position is off by at most 2^-(b+1) cells per axis; a voxel's zero offset is
+          stored exactly that far off (0.002 cells for 8 bits), or exactly with 0 bits.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="Mode"
+                         command="SetMode"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Uniform" />
+          <Entry value="1" text="Nonuniform" />
+          <Entry value="2" text="Adaptive" />
+        </EnumerationDomain>
+        <Documentation>
+          Depth images: as in Mesh To O-Buffer. Volumes on another grid: Nonuniform keeps
+          every voxel (several per cell on a coarser grid), Uniform the voxel nearest each
+          grid point; on their own grid both keep every voxel. Adaptive: depth images only.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="MaximumError"
+                            command="SetMaximumError"
+                            number_of_elements="1"
+                            default_values="0.05"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+        <Documentation>
+          Depth images, Nonuniform and Adaptive modes: the largest deviation (grid cells)
+          accepted before a cell is subdivided, as in Mesh To O-Buffer.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="MaximumLevel"
+                         command="SetMaximumLevel"
+                         number_of_elements="1"
+                         default_values="3"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="8" />
+        <Documentation>
+          Depth images, Nonuniform and Adaptive modes: how many times a cell may be halved.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="DepthDiscontinuity"
+                            command="SetDepthDiscontinuity"
+                            number_of_elements="1"
+                            default_values="5">
+        <DoubleRangeDomain name="range" min="1" />
+        <Documentation>
+          Depth images: a triangle is dropped when one of its edges is longer than this many
+          pixel footprints (the edge's length on a plane facing the camera at its depth; for
+          a point image without a camera, the median spacing of its neighbouring points). An
+          edge k footprints long is a surface seen about acos(1/k) from head-on: 5 keeps
+          surfaces up to 78 degrees and breaks the mesh at silhouettes.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="CameraIntrinsics"
+                            command="SetCameraIntrinsics"
+                            number_of_elements="4"
+                            default_values="0 0 0 0"
+                            panel_visibility="advanced">
+        <Documentation>
+          Depth images: fx, fy, cx, cy in pixels; pixel (i, j) at depth d is the camera-frame
+          point ((i - cx) d / fx, (j - cy) d / fy, d). VTK images have row 0 at the bottom:
+          for v-down intrinsics (OpenCV, Kinect) use -fy and rows - 1 - cy. (0, 0, 0, 0):
+          unset, the image's field array CameraIntrinsics is used.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="CameraToWorld"
+                            command="SetCameraToWorld"
+                            number_of_elements="16"
+                            default_values="1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1"
+                            panel_visibility="advanced">
+        <Documentation>
+          Depth images: the camera-to-world 4x4 matrix, row-major, used with Camera
+          Intrinsics (otherwise the image's field array CameraToWorld, or the identity).
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <StringVectorProperty name="PointsArrayName"
+                            command="SetPointsArrayName"
+                            number_of_elements="1"
+                            default_values="Points"
+                            panel_visibility="advanced">
+        <Documentation>
+          Depth images: the 3-component point array of a point image.
+        </Documentation>
+      </StringVectorProperty>
+
+      <StringVectorProperty name="ValidArrayName"
+                            command="SetValidArrayName"
+                            number_of_elements="1"
+                            default_values="Valid"
+                            panel_visibility="advanced">
+        <Documentation>
+          Depth images: the mask of a point image (0: no point at the pixel).
+        </Documentation>
+      </StringVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfVoxels"
+                            command="GetNumberOfVoxels"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Voxels of the volume in the last run.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfKeptSamples"
+                            command="GetNumberOfKeptSamples"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Samples in the O-buffer of the last run.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfNonFiniteValues"
+                            command="GetNumberOfNonFiniteValues"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Voxels dropped in the last run because their value was NaN or infinite.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <IdTypeVectorProperty name="NumberOfBrokenTriangles"
+                            command="GetNumberOfBrokenTriangles"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleIdTypeInformationHelper />
+        <Documentation>
+          Depth images: triangles dropped at depth discontinuities in the last run.
+        </Documentation>
+      </IdTypeVectorProperty>
+
+      <Hints>
+        <ShowInMenu category="O-Buffer" />
+        <!-- As for Mesh To O-Buffer: samples have no cells; O-Buffer Splats replaces this. -->
+        <RepresentationType view="RenderView" type="Point Gaussian" />
+      </Hints>
+    </SourceProxy>
+
+    <!-- Unstructured Grid To O-Buffer (vtkUnstructuredGridToOBuffer) comes here. -->
 
     <!-- ============================ 2b. operations on O-buffers ======================== -->
 

@@ -481,6 +481,51 @@ inline double FirstTouchSeconds(size_t megabytes)
   return s;
 }
 
+/// The 1-, 5- and 15-minute load averages (other jobs share the benchmark machine).
+inline std::vector<double> LoadAverage()
+{
+  std::ifstream in("/proc/loadavg");
+  std::vector<double> load(3, 0.0);
+  in >> load[0] >> load[1] >> load[2];
+  return load;
+}
+
+/// The commit and the modified tracked files of the source tree the programs were built from.
+inline void WriteSourceState(Json& json)
+{
+#ifdef OBUFFER_SOURCE_DIR
+  auto capture = [](const std::string& command) {
+    std::string text;
+    if (FILE* pipe = popen(command.c_str(), "r"))
+    {
+      char buffer[512];
+      while (std::fgets(buffer, sizeof(buffer), pipe))
+      {
+        text += buffer;
+      }
+      pclose(pipe);
+    }
+    return text;
+  };
+  const std::string git = std::string("git -C '") + OBUFFER_SOURCE_DIR + "' ";
+  std::string commit = capture(git + "rev-parse HEAD 2>/dev/null");
+  commit.erase(commit.find_last_not_of("\n") + 1);
+  json.BeginObject("source_state");
+  json.Value("commit", commit);
+  json.BeginArray("modified_files");
+  std::istringstream modified(capture(git + "status --porcelain --untracked-files=no 2>/dev/null"));
+  std::string line;
+  while (std::getline(modified, line))
+  {
+    json.Value("", line);
+  }
+  json.EndArray();
+  json.EndObject();
+#else
+  (void)json;
+#endif
+}
+
 /// Facts about the machine and the build for the JSON header.
 inline void WriteEnvironment(Json& json)
 {
@@ -499,6 +544,7 @@ inline void WriteEnvironment(Json& json)
     }
   }
   json.Value("cpu", model);
+  json.Value("load_average_at_start", LoadAverage());
   json.Value("heap_policy", HeapPolicy());
   // How expensive fresh memory is here (in the current heap policy, after the inputs exist).
   const double touch = FirstTouchSeconds(64);
@@ -510,6 +556,7 @@ inline void WriteEnvironment(Json& json)
   json.Value("build", "debug (no NDEBUG)");
 #endif
   json.EndObject();
+  WriteSourceState(json);
 }
 
 /// Value of `--name value` on the command line, or `fallback`.

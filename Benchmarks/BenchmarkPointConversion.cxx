@@ -148,7 +148,8 @@ struct Method
   bool Uniform = false;
   std::function<void()> Prepare; // untimed: a fresh filter or locator
   std::function<void()> Run;     // timed
-  std::function<void(Json&)> Describe; // after the last run
+  std::function<void()> Release; // untimed, right after each run: note the result, free it
+  std::function<void(Json&)> Describe; // at the end
   Timing Wall;
   Timing Cpu;
 };
@@ -177,6 +178,9 @@ void MeasureInterleaved(std::vector<Method>& methods, int runs)
       const double cpu0 = ProcessCpuSeconds();
       const double wall = obench::TimeOnce(m.Run);
       const double cpu = ProcessCpuSeconds() - cpu0;
+      // Every result is freed before the next method runs, so that each starts from the same
+      // heap (with a warm heap: pages every method can reuse).
+      m.Release();
       if (round >= 0)
       {
         m.Wall.Seconds.push_back(wall);
@@ -193,8 +197,16 @@ Method MakeOurs(vtkPolyData* input, int resolution, int bits, bool uniform)
   m.Resolution = resolution;
   m.Uniform = uniform;
   auto filter = std::make_shared<vtkSmartPointer<vtkPolyDataToOBuffer>>();
+  struct Result
+  {
+    int Dims[3] = { 0, 0, 0 };
+    vtkIdType Samples = 0;
+    vtkIdType Bricks = 0;
+    unsigned long MemoryKiB = 0;
+    double Spacing = 0.0;
+  };
+  auto result = std::make_shared<Result>();
   m.Prepare = [=]() {
-    *filter = nullptr; // frees the previous output outside the timed region
     *filter = vtkSmartPointer<vtkPolyDataToOBuffer>::New();
     (*filter)->SetInputData(input);
     (*filter)->SetResolution(resolution);
@@ -209,21 +221,23 @@ Method MakeOurs(vtkPolyData* input, int resolution, int bits, bool uniform)
     }
   };
   m.Run = [=]() { (*filter)->Update(); };
-  m.Describe = [=](Json& json) {
-    vtkOBuffer* ob = vtkOBuffer::SafeDownCast((*filter)->GetOutput());
-    int dims[3] = { 0, 0, 0 };
-    vtkIdType samples = 0, bricks = 0;
-    unsigned long memoryKiB = 0;
-    double spacing = 0.0;
-    if (ob)
+  m.Release = [=]() {
+    if (vtkOBuffer* ob = vtkOBuffer::SafeDownCast((*filter)->GetOutput()))
     {
-      ob->GetDimensions(dims);
-      samples = ob->GetNumberOfSamples();
-      bricks = ob->GetNumberOfBricks();
-      memoryKiB = ob->GetActualMemorySize();
-      spacing = ob->GetSpacing()[0];
+      ob->GetDimensions(result->Dims);
+      result->Samples = ob->GetNumberOfSamples();
+      result->Bricks = ob->GetNumberOfBricks();
+      result->MemoryKiB = ob->GetActualMemorySize();
+      result->Spacing = ob->GetSpacing()[0];
     }
     *filter = nullptr;
+  };
+  m.Describe = [=](Json& json) {
+    const int* dims = result->Dims;
+    const vtkIdType samples = result->Samples;
+    const vtkIdType bricks = result->Bricks;
+    const unsigned long memoryKiB = result->MemoryKiB;
+    const double spacing = result->Spacing;
     json.Value("bits_per_axis", bits);
     json.BeginArray("grid_dimensions");
     for (int a = 0; a < 3; ++a)
@@ -268,8 +282,17 @@ Method MakePeer(vtkPolyData* input, const int* divisions, int resolution)
   }
   const bool automatic = divisions == nullptr;
   auto locator = std::make_shared<vtkSmartPointer<vtkStaticPointLocator>>();
+  struct Result
+  {
+    int Divisions[3] = { 0, 0, 0 };
+    vtkIdType Buckets = 0;
+    bool LargeIds = false;
+    bool Automatic = false;
+    int PointsPerBucket = 0;
+    vtkIdType MaxBuckets = 0;
+  };
+  auto result = std::make_shared<Result>();
   m.Prepare = [=]() {
-    *locator = nullptr;
     *locator = vtkSmartPointer<vtkStaticPointLocator>::New();
     (*locator)->SetDataSet(input);
     if (!automatic)
@@ -279,27 +302,33 @@ Method MakePeer(vtkPolyData* input, const int* divisions, int resolution)
     }
   };
   m.Run = [=]() { (*locator)->BuildLocator(); };
-  m.Describe = [=](Json& json) {
+  m.Release = [=]() {
     vtkStaticPointLocator* l = *locator;
-    int d[3];
-    l->GetDivisions(d);
+    l->GetDivisions(result->Divisions);
+    result->Buckets = l->GetNumberOfBuckets();
+    result->LargeIds = l->GetLargeIds();
+    result->Automatic = l->GetAutomatic();
+    result->PointsPerBucket = l->GetNumberOfPointsPerBucket();
+    result->MaxBuckets = l->GetMaxNumberOfBuckets();
+    *locator = nullptr;
+  };
+  m.Describe = [=](Json& json) {
     json.BeginArray("divisions");
     for (int a = 0; a < 3; ++a)
     {
-      json.Value("", d[a]);
+      json.Value("", result->Divisions[a]);
     }
     json.EndArray();
-    const double buckets = static_cast<double>(l->GetNumberOfBuckets());
+    const double buckets = static_cast<double>(result->Buckets);
     const double n = static_cast<double>(input->GetNumberOfPoints());
-    json.Value("buckets", static_cast<long long>(l->GetNumberOfBuckets()));
-    json.Value("large_ids", static_cast<bool>(l->GetLargeIds()));
-    json.Value("automatic", static_cast<bool>(l->GetAutomatic()));
-    json.Value("number_of_points_per_bucket", l->GetNumberOfPointsPerBucket());
-    json.Value("max_number_of_buckets", static_cast<long long>(l->GetMaxNumberOfBuckets()));
+    json.Value("buckets", static_cast<long long>(result->Buckets));
+    json.Value("large_ids", result->LargeIds);
+    json.Value("automatic", result->Automatic);
+    json.Value("number_of_points_per_bucket", result->PointsPerBucket);
+    json.Value("max_number_of_buckets", static_cast<long long>(result->MaxBuckets));
     // Its two arrays: (point id, bucket) per point plus one, and an offset per bucket plus one.
-    const double idBytes = l->GetLargeIds() ? 8.0 : 4.0;
+    const double idBytes = result->LargeIds ? 8.0 : 4.0;
     json.Value("structure_bytes", idBytes * (2.0 * (n + 1.0) + buckets + 1.0));
-    *locator = nullptr;
   };
   return m;
 }
@@ -341,7 +370,7 @@ int main(int argc, char* argv[])
     json.Value("benchmark", "point_conversion");
     json.Value("description",
       "vtkPolyDataToOBuffer (nonuniform, uniform) vs vtkStaticPointLocator::BuildLocator on the "
-      "same vtkPolyData, same process; median of runs after one warm-up");
+      "same vtkPolyData, same process; medians of interleaved rounds after one warm-up round");
     obench::WriteEnvironment(json);
     json.Value("runs", runs);
     json.Value("bits_per_axis", bits);
@@ -364,6 +393,7 @@ int main(int argc, char* argv[])
         json.Value("", b);
       }
       json.EndArray();
+      json.Value("load_average_before", obench::LoadAverage());
       // Every configuration on this input, measured in interleaved rounds.
       std::vector<Method> methods;
       for (int resolution : resolutions)
@@ -388,6 +418,7 @@ int main(int argc, char* argv[])
         methods.push_back(MakePeer(input, nullptr, 0));
       }
       MeasureInterleaved(methods, runs);
+      json.Value("load_average_after", obench::LoadAverage());
 
       json.BeginArray("results");
       for (Method& m : methods)

@@ -1,6 +1,7 @@
 # The benchmark programs of the foundation issue (never part of pass/fail). Each prints one
 # JSON document to stdout; run_foundation.sh runs them and plot_foundation.py draws the plots.
-set(obuffer_benchmark_definitions "OBUFFER_DATA_DIR=\"${OBUFFER_DATA_DIR}\"")
+set(obuffer_benchmark_definitions "OBUFFER_DATA_DIR=\"${OBUFFER_DATA_DIR}\""
+  "OBUFFER_SOURCE_DIR=\"${obuffer_source_dir}\"")
 
 add_executable(BenchmarkPointConversion BenchmarkPointConversion.cxx)
 target_link_libraries(BenchmarkPointConversion PRIVATE
@@ -62,3 +63,15 @@ else ()
   message(STATUS "OpenVDB (libopenvdb-dev with TBB and Imath) not found: "
     "BenchmarkMeshConversion is not built.")
 endif ()
+
+# The hybrid-splatting issue: vtkOBufferVolumeMapper against FixedPoint, the GPU ray caster
+# (with dual depth peeling) and vtkPointGaussianMapper (run_rendering.sh, under a display).
+add_executable(BenchmarkHybridRendering BenchmarkHybridRendering.cxx)
+target_link_libraries(BenchmarkHybridRendering PRIVATE
+  OBuffer::DataModel OBuffer::Filters OBuffer::Rendering
+  VTK::CommonCore VTK::CommonDataModel VTK::FiltersCore VTK::FiltersGeneral
+  VTK::FiltersModeling VTK::IOGeometry VTK::IOImage VTK::IOXML VTK::RenderingCore
+  VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2
+  VTK::InteractionStyle)
+target_compile_definitions(BenchmarkHybridRendering PRIVATE
+  "OBUFFER_DATA_DIR=\"${OBUFFER_DATA_DIR}\"")

@@ -10,6 +10,7 @@ writes next to them:
                                (locator time / our time; >= 1 meets the target)
   position_storage.png         bytes per sample vs bits per axis per method, one panel per
                                input and resolution
+  summary.md                   the tables of Benchmarks/README.md, from the same JSON
 Every number comes from the JSON; nothing is typed in here.
 """
 import glob
@@ -59,6 +60,13 @@ def plot_conversion(path):
         hi = [p[3] - p[1] for p in points]
         style = "-o" if label.startswith("O-buffer") else "--s"
         ax.errorbar(xs, ys, yerr=[lo, hi], fmt=style, capsize=3, label=label)
+    # The scans are real range data; the other inputs are samples of the mesh.
+    for entry in doc["inputs"]:
+        if not entry["name"].startswith("mesh_"):
+            for axis in (ax, bx):
+                axis.axvline(entry["points"], color="gray", linestyle=":", linewidth=1)
+                axis.annotate(entry["name"], (entry["points"], 0.02), xycoords=("data", "axes fraction"),
+                              rotation=90, fontsize=8, color="gray", ha="right")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("input points")
@@ -122,6 +130,65 @@ def plot_storage(path):
     return out
 
 
+def conversion_table(path):
+    with open(path) as f:
+        doc = json.load(f)
+    env = doc["environment"]
+    lines = ["Heap `%s`, %s %d threads, first touch %.0f MB/s, load average at start %s; median of %d rounds." % (
+        env.get("heap_policy"), env.get("smp_backend"), env.get("smp_threads"), env.get("first_touch_MB_per_s", 0),
+        "/".join("%.1f" % x for x in env.get("load_average_at_start", [])), doc["runs"]), ""]
+    lines.append("| input | points | ours: mode, res | ours Mpts/s | locator auto Mpts/s | locator our grid Mpts/s "
+                 "| ratio vs auto (medians / paired) | ratio vs our grid | target |")
+    lines.append("|---|---:|---|---:|---:|---:|---:|---:|---|")
+    for entry in doc["inputs"]:
+        n = entry["points"]
+        speed = {}
+        for r in entry["results"]:
+            key = (r["method"], r.get("bins"), r.get("resolution", 0))
+            speed[key] = r["points_per_second"] / 1e6
+        auto = speed.get(("vtkStaticPointLocator", "automatic", 0))
+        for s in entry["speed_ratios"]:
+            res = s["resolution"]
+            ours = speed[(s["method"], None, res)]
+            grid = speed.get(("vtkStaticPointLocator", "our_grid", res))
+            va = s.get("vs_locator_automatic")
+            vg = s.get("vs_locator_our_grid")
+            lines.append("| %s | %d | %s %d | %.2f | %s | %s | %s | %s | %s |" % (
+                entry["name"], n, s["method"].replace("obuffer_", ""), res, ours,
+                "%.2f" % auto if auto else "-", "%.3f" % grid if grid else "-",
+                "%.2f / %.2f" % (va["of_medians"], va["paired_median"]) if va else "-",
+                "%.0f" % vg["of_medians"] if vg else "-", "met" if s["target_met"] else "**missed**"))
+    return "\n".join(lines)
+
+
+def storage_table(path):
+    with open(path) as f:
+        doc = json.load(f)
+    lines = ["| input | res | .obuf 4 bit | .obuf 8 bit | .obuf 16 bit | OpenVDB 8 bit | OpenVDB 16 bit "
+             "| ours/VDB 8 | ours/VDB 16 | ours/12 B (4, 8, 16) | target (<= 0.5) |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"]
+    for entry in doc["inputs"]:
+        for block in entry["resolutions"]:
+            ours = {x["bits_per_axis"]: x["bytes_per_sample"] for x in block["results"] if x["method"] == "obuffer"}
+            vdb = {x["bits_per_axis"]: x["bytes_per_sample"] for x in block["results"]
+                   if x["method"] == "openvdb_points"}
+            ratio = {x["bits_per_axis"]: x for x in block["ratios"]}
+
+            def cell(d, b):
+                return "%.2f" % d[b] if b in d else "-"
+
+            met = [ratio[b].get("target_met") for b in (8, 16) if b in ratio and "target_met" in ratio[b]]
+            lines.append("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+                entry["name"], block["resolution"], cell(ours, 4), cell(ours, 8), cell(ours, 16), cell(vdb, 8),
+                cell(vdb, 16),
+                "%.2f" % ratio[8]["obuffer_over_openvdb"] if 8 in ratio and "obuffer_over_openvdb" in ratio[8] else "-",
+                "%.2f" % ratio[16]["obuffer_over_openvdb"] if 16 in ratio and "obuffer_over_openvdb" in ratio[16]
+                else "-",
+                ", ".join("%.2f" % (ours[b] / 12.0) for b in sorted(ours)),
+                "8: %s, 16: %s" % tuple("met" if m else "**missed**" for m in met) if len(met) == 2 else "-"))
+    return "\n".join(lines)
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: plot_foundation.py OUT_DIR")
@@ -134,6 +201,14 @@ def main():
         written.append(plot_storage(storage))
     if not written:
         sys.exit("no benchmark JSON in %s" % out_dir)
+    summary = []
+    for path in sorted(glob.glob(os.path.join(out_dir, "point_conversion_*.json"))):
+        summary += ["### %s" % os.path.basename(path), "", conversion_table(path), ""]
+    if os.path.exists(storage):
+        summary += ["### position_storage.json", "", storage_table(storage), ""]
+    with open(os.path.join(out_dir, "summary.md"), "w") as f:
+        f.write("\n".join(summary))
+    written.append(os.path.join(out_dir, "summary.md"))
     for path in written:
         print(path)
 

@@ -12,6 +12,8 @@ reads OUT_DIR/mesh.json (or the JSON files given) and writes into OUT_DIR:
                        so it has no point in the error panels)
   mesh_nonuniform.png  the nonuniform O-buffer against the uniform ones at twice and at the
                        same resolution: samples, and each error in base-grid units
+  mesh_table.md        the numbers as Markdown tables (times, ratios, errors, samples, bytes;
+                       scaling; nonuniform comparison), for the README and reports
 Every number comes from the JSON; nothing is typed in here.
 """
 import json
@@ -165,6 +167,91 @@ def plot_nonuniform(doc, out_dir):
     print("wrote", path)
 
 
+def fmt(value, spec="%.3g"):
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    return spec % value
+
+
+def write_table(doc, out_dir):
+    lines = []
+    env = doc["environment"]
+    lines.append("Run: %s, VTK %s, OpenVDB %s, %s threads (%s), heap %s; sources: %s" % (
+        env.get("cpu"), env.get("vtk_version"), env.get("openvdb_version"), env.get("smp_threads"),
+        env.get("smp_backend"), env.get("heap_policy"), env.get("source_state") or "-"))
+    lines.append("Load average at start %s, at end %s; total %.0f s." % (
+        env.get("load_average_at_start"), doc.get("load_average_at_end"), doc.get("total_seconds", float("nan"))))
+    lines.append("")
+    lines.append("| mesh | res | method | bits | time s (median) | QC/ours | VDB/ours | samples | "
+                 "s->m mean | s->m max | cov mean | cov max | memory B | .obuf B | .obuf pos-only B |")
+    lines.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for mesh in doc["meshes"]:
+        for block in mesh["resolutions"]:
+            ratios = {r["bits_per_axis"]: r for r in block.get("speed_ratios", [])}
+            for r in block["results"]:
+                e = r.get("errors") or {}
+                s2m = e.get("sample_to_mesh") or {}
+                cov = e.get("coverage") or {}
+                ratio = ratios.get(r.get("bits_per_axis"), {})
+                qc = (ratio.get("vs_vtkQuadricClustering") or {}).get("of_medians")
+                vdb = (ratio.get("vs_openvdb_meshToLevelSet") or {}).get("of_medians")
+                samples = r.get("samples", r.get("measured_vertices", r.get("active_voxels")))
+                name = {"obuffer_uniform": "ours", "vtkQuadricClustering": "QC (vertices)",
+                        "openvdb_meshToLevelSet": "OpenVDB (active voxels)"}.get(r["method"], r["method"])
+                if r.get("failed"):
+                    name += " FAILED"
+                lines.append("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s%s | %s | %s | %s |" % (
+                    mesh["name"], block["resolution"], name, r.get("bits_per_axis", "-"),
+                    fmt(r["time"]["median_s"]), fmt(qc, "%.2f"), fmt(vdb, "%.2f"),
+                    format(samples, ",") if samples is not None else "-",
+                    fmt(s2m.get("mean"), "%.4f"), fmt(s2m.get("max"), "%.4f"),
+                    fmt(cov.get("mean"), "%.3f"), fmt(cov.get("max"), "%.3f"),
+                    " (hole)" if e.get("has_hole") else "",
+                    format(r["memory_bytes"], ",") if "memory_bytes" in r else "-",
+                    format(r["obuf_bytes"], ",") if "obuf_bytes" in r else "-",
+                    format(r["obuf_positions_only_bytes"], ",") if "obuf_positions_only_bytes" in r else "-"))
+            for s in block.get("skipped", []):
+                lines.append("| %s | %d | %s not run: %s | | | | | | | | | | | | |" % (
+                    mesh["name"], block["resolution"], s["method"], s["reason"]))
+    sc = doc.get("scaling")
+    if sc:
+        lines.append("")
+        times = [r["time"]["median_s"] for r in sc["results"]]
+        lines.append("Scaling at %d^3, %d bits: %s %s triangles %.3f s, %s %s triangles %.3f s; time ratio %.2f "
+                     "(paired %.2f, CPU %.2f) for %.0fx the triangles; target <= %.1f: %s." % (
+                         sc["resolution"], sc["bits_per_axis"], sc["meshes"][0]["name"],
+                         format(sc["meshes"][0]["triangles"], ","), times[0], sc["meshes"][1]["name"],
+                         format(sc["meshes"][1]["triangles"], ","), times[1], sc["time_ratio"]["of_medians"],
+                         sc["time_ratio"]["paired_median"], sc["time_ratio"]["cpu_of_medians"],
+                         sc["triangle_ratio"], sc["target_time_ratio_at_most"], "met" if sc["target_met"] else "not met"))
+    nu = doc.get("nonuniform")
+    if nu:
+        c = nu["comparison"]
+        lines.append("")
+        lines.append("Nonuniform on %s, base %d^3, MaximumError %g, MaximumLevel %d, %d bits (errors in %d-grid units):" % (
+            nu["name"], nu["base_resolution"], nu["maximum_error"], nu["maximum_level"], nu["bits_per_axis"],
+            nu["base_resolution"]))
+        lines.append("")
+        lines.append("| O-buffer | samples | time s | SplatError max | s->m mean | s->m max | cov mean | cov max |")
+        lines.append("|---|---|---|---|---|---|---|---|")
+        for key, title in (("nonuniform_base", "nonuniform %d^3" % nu["base_resolution"]),
+                           ("uniform_fine", "uniform %d^3 (errors / 2)" % c["uniform_fine"]["resolution"]),
+                           ("uniform_base", "uniform %d^3" % nu["base_resolution"])):
+            x = c[key]
+            e = x["errors"]
+            lines.append("| %s | %s | %s | %s | %.4f | %.4f | %.3f | %.3f |" % (
+                title, format(x["samples"], ","), fmt(x.get("time_median_s")), fmt(x.get("splat_error_max"), "%.4f"),
+                e["sample_to_mesh"]["mean"], e["sample_to_mesh"]["max"], e["coverage"]["mean"], e["coverage"]["max"]))
+        lines.append("")
+        lines.append("Fewer samples than uniform %d^3: %s (ratio %.3f). Within %g: %s." % (
+            c["uniform_fine"]["resolution"], c["fewer_samples_than_uniform_fine"], c["samples_over_uniform_fine"],
+            nu["maximum_error"], ", ".join("%s %s" % (k, "yes" if v else "no") for k, v in c["reaches_maximum_error"].items())))
+    path = os.path.join(out_dir, "mesh_table.md")
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("wrote", path)
+
+
 def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__)
@@ -176,6 +263,7 @@ def main():
         for mesh in doc["meshes"]:
             plot_mesh(mesh, doc["environment"], out_dir, source)
         plot_nonuniform(doc, out_dir)
+        write_table(doc, out_dir)
 
 
 if __name__ == "__main__":

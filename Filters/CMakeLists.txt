@@ -1,4 +1,5 @@
 set(classes
+  vtkImageDataToOBuffer
   vtkMergeOBuffers
   vtkOBufferErrorMetrics
   vtkOBufferToPolyData

@@ -1,6 +1,7 @@
 set(classes
   vtkOBufferReader
-  vtkOBufferWriter)
+  vtkOBufferWriter
+  vtkRangeGridPLYReader)
 
 vtk_module_add_module(OBuffer::IO
   CLASSES ${classes}

@@ -127,6 +127,23 @@ public:
       std::max({ g.Spacing[0], g.Spacing[1], g.Dimension == 3 ? g.Spacing[2] : 0.0 });
     this->CellPixels = std::max(sx, sy) * h;
     this->SurfaceCellPixels = std::max(sx, sy) * hmax;
+    // Surface layers (CompositeDisk): distance along the view is measured by clip w (perspective)
+    // or clip z (parallel), both affine in the world position; the tolerance is
+    // SurfaceLayerThickness cells of that measure.
+    const double* row = cam.Parallel ? m + 8 : m + 12;
+    this->LayerTolerance = static_cast<float>(opt.SurfaceLayerThickness * hmax *
+      std::sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]));
+    bool surfaces = false;
+    for (int k = 0; k < in.NumberOfMaterials; ++k)
+    {
+      surfaces = surfaces || in.Materials[k].Surface;
+    }
+    if (surfaces)
+    {
+      const size_t pixels = static_cast<size_t>(cam.Width) * static_cast<size_t>(cam.Height);
+      this->LayerDepth.assign(pixels, 0.0f);
+      this->LayerMaterial.assign(pixels, 0);
+    }
     for (int a = 0; a < 3; ++a)
     {
       this->EyeGrid[a] = (cam.Eye[a] - g.Origin[a]) / g.Spacing[a];
@@ -470,7 +487,9 @@ public:
     }
     if (mat.Surface)
     {
-      this->CompositeDisk(sx, sy, radius, px0, px1, py0, py1, depth, alpha, rgb, open);
+      const float layer = static_cast<float>(this->Cam.Parallel ? c[2] : c[3]);
+      this->CompositeDisk(sx, sy, radius, px0, px1, py0, py1, depth, layer,
+        static_cast<std::uint8_t>(m + 1), alpha, rgb, open);
     }
     else
     {
@@ -529,9 +548,18 @@ public:
     }
   }
 
-  /// A disk footprint of full weight (surface samples).
+  /**
+   * A disk footprint of full weight (surface samples). The disks of one surface overlap (they
+   * must, or it has holes), so a translucent surface would compound its opacity where two
+   * cover a pixel and show the overlap pattern. A pixel therefore remembers the last surface
+   * it received (material + 1) and where along the view (`layer`): a disk of the same material
+   * within LayerTolerance of it belongs to the same surface and adds nothing; the first one,
+   * the nearest in visibility order, gives the surface's colour and opacity. A surface seen
+   * again farther on (the back of a head) or another surface composites as usual.
+   */
   void CompositeDisk(double sx, double sy, double radius, int px0, int px1, int py0, int py1,
-    float depth, float alpha, const float rgb[3], std::int64_t& open) const
+    float depth, float layer, std::uint8_t material, float alpha, const float rgb[3],
+    std::int64_t& open) const
   {
     const double r2 = radius * radius;
     const int width = this->Cam.Width;
@@ -546,11 +574,22 @@ public:
       const double half = std::sqrt(rest);
       const int a0 = std::max(px0, static_cast<int>(std::ceil(sx - half)));
       const int a1 = std::min(px1, static_cast<int>(std::floor(sx + half)));
-      float* pixel = this->Image + 4 * (static_cast<std::int64_t>(py) * width + a0);
-      const float* z = this->Cam.Depth ? this->Cam.Depth + static_cast<std::int64_t>(py) * width : nullptr;
+      const std::int64_t first = static_cast<std::int64_t>(py) * width;
+      float* pixel = this->Image + 4 * (first + a0);
+      const float* z = this->Cam.Depth ? this->Cam.Depth + first : nullptr;
+      float* layerDepth = this->LayerDepth.data() + first;
+      std::uint8_t* layerMaterial = this->LayerMaterial.data() + first;
       for (int px = a0; px <= a1; ++px, pixel += 4)
       {
         if (pixel[3] >= this->Threshold || (z && depth >= z[px]))
+        {
+          continue;
+        }
+        const bool sameLayer = layerMaterial[px] == material &&
+          std::fabs(layer - layerDepth[px]) <= this->LayerTolerance;
+        layerMaterial[px] = material;
+        layerDepth[px] = layer; // chained: a surface seen at a grazing angle stays one layer
+        if (sameLayer)
         {
           continue;
         }
@@ -576,6 +615,10 @@ private:
   double CellPixels = 1.0;
   double SurfaceCellPixels = 1.0;
   double EyeGrid[3];
+  // Per pixel, the last surface composited (CompositeDisk); strips own disjoint rows.
+  mutable std::vector<float> LayerDepth;
+  mutable std::vector<std::uint8_t> LayerMaterial;
+  float LayerTolerance = 0.0f;
 };
 } // namespace
 

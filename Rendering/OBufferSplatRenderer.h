@@ -15,7 +15,8 @@
  *   for comparison.
  * - Reconstruction: a footprint sized from the grid spacing and the projection (perspective:
  *   spacing x focal scale / w), Gaussian and normalized for volume samples, a disk for surface
- *   samples; "over" compositing front to back, premultiplied.
+ *   samples; "over" compositing front to back, premultiplied. A translucent surface adds its
+ *   opacity once per pixel however many of its disks overlap there (a per-pixel layer memory).
  * - Skipping: bricks marked invisible (transparent for the transfer function) are never
  *   visited; bricks outside the view frustum are culled; a pixel stops accumulating once it is
  *   opaque (early termination), and a strip of the image stops when all its pixels are.
@@ -88,6 +89,9 @@ struct SplatOptions
   bool SkipInvisibleBricks = true;
   double VolumeFootprint = 0.75; ///< Gaussian sigma = 0.6 x this x projected cell size
   double SurfaceFootprint = 0.8; ///< disk radius in projected cells
+  /// Disks of one surface material closer than this many cells along the view are one layer
+  /// of that surface: a pixel takes its opacity once (see CompositeDisk).
+  double SurfaceLayerThickness = 2.0;
   /// Accumulated opacity at which a pixel counts as opaque.
   double OpaqueThreshold = 0.995;
 };

@@ -5,7 +5,7 @@ set -eu
 packages="cmake ninja-build g++ clang-14 libclang-rt-14-dev pkg-config git
   libvtk9-dev python3-vtk9 python3-numpy python3-matplotlib
   paraview paraview-dev qtbase5-dev qttools5-dev libqt5svg5-dev qtxmlpatterns5-dev-tools
-  libtet1.5-dev libopenvdb-dev libtbb-dev libgtest-dev zlib1g-dev
+  libtet1.5-dev libopenvdb-dev libboost-iostreams-dev libtbb-dev libgtest-dev zlib1g-dev
   xvfb xauth x11-utils mesa-utils libgl1-mesa-dri"
 missing=""
 for p in $packages; do

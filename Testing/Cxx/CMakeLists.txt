@@ -37,6 +37,15 @@ obuffer_add_gtest(TestMergeOBuffers
   LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::CommonMath VTK::FiltersCore
     VTK::FiltersSources)
 
+obuffer_add_gtest(TestRangeGridReader
+  SOURCES TestRangeGridReader.cxx
+  LIBRARIES OBuffer::IO VTK::CommonMath VTK::IOGeometry VTK::IOPLY)
+
+obuffer_add_gtest(TestImageDataToOBuffer
+  SOURCES TestImageDataToOBuffer.cxx
+  LIBRARIES OBuffer::DataModel OBuffer::Filters OBuffer::IO VTK::CommonMath VTK::CommonSystem
+    VTK::IOGeometry VTK::IOImage VTK::ImagingCore VTK::ImagingGeneral)
+
 obuffer_add_gtest(TestSplatMapperStability
   SOURCES TestSplatMapperStability.cxx
   LIBRARIES OBuffer::DataModel OBuffer::Rendering VTK::FiltersSources VTK::RenderingCore
@@ -47,3 +56,11 @@ obuffer_add_gtest(TestAdaptiveOBuffer
   SOURCES TestAdaptiveOBuffer.cxx
   LIBRARIES OBuffer::DataModel OBuffer::Filters OBuffer::IO VTK::CommonMath VTK::FiltersCore
     VTK::FiltersSources)
+
+obuffer_add_gtest(TestSplatMapperReferences
+  SOURCES TestSplatMapperReferences.cxx
+  LIBRARIES OBuffer::DataModel OBuffer::Filters OBuffer::Rendering VTK::FiltersCore
+    VTK::FiltersGeneral VTK::FiltersSources VTK::IOImage VTK::IOXML VTK::RenderingCore
+    VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2 VTK::TestingRendering
+    VTK::InteractionStyle
+  LABELS render)

@@ -369,6 +369,50 @@ compare(view, "ParaViewOBufferToPoints.png")
 for error in take_errors():
     check(False, "rendering: " + error)
 
+# ---------------------------------------------------------------------------------------------
+# (f) Volume To O-Buffer on a real CT (headsq, 64 x 64 x 93) and on a real range grid (the
+# Range Grid PLY Reader's image of bun000.ply, a depth image without camera).
+VolumeToOBuffer = globals()["VolumeToOBuffer"]
+RangeGridPLYReader = globals()["RangeGridPLYReader"]
+ct = OpenDataFile(os.path.join(args.data, "ct", "headsq", "headsq.mhd"))
+ct.UpdatePipeline()
+voxels = ct.GetDataInformation().GetNumberOfPoints()
+check(voxels == 64 * 64 * 93, "the CT has %d voxels, expected %d" % (voxels, 64 * 64 * 93))
+volume = VolumeToOBuffer(registrationName="headsq.obuffer", Input=ct)
+volume.UpdatePipeline()
+for error in take_errors():
+    check(False, "Volume To O-Buffer: " + error)
+volume_info = volume.GetDataInformation()
+check(volume_info.GetNumberOfPoints() == voxels,
+      "Volume To O-Buffer keeps %d samples of %d voxels (no range set: all)"
+      % (volume_info.GetNumberOfPoints(), voxels))
+ct_bounds, ob_bounds = ct.GetDataInformation().GetBounds(), volume_info.GetBounds()
+check(all(abs(a - b) < 1e-3 * 3.2 for a, b in zip(ct_bounds, ob_bounds)),
+      "the volume O-buffer's bounds %s differ from the CT's %s" % (ob_bounds, ct_bounds))
+check(volume_info.GetPointDataInformation().GetArrayInformation("GradientMagnitude") is not None,
+      "Volume To O-Buffer gives no GradientMagnitude array")
+grid = RangeGridPLYReader(registrationName="bun000.grid")
+grid.FileName = ply_file
+grid.UpdatePipeline()
+depth = VolumeToOBuffer(registrationName="bun000.depth.obuffer", Input=grid)
+depth.Resolution = 128
+depth.UpdatePipeline()
+for error in take_errors():
+    check(False, "Volume To O-Buffer on a range grid: " + error)
+depth_info = depth.GetDataInformation()
+# A surface at 128 cells along the bunny's longest side: thousands of cells, far fewer than the
+# scan's 40256 points, and inside the scan's bounds (a cell's half diagonal of slack).
+slack = 0.87 * max(ply_bounds[1] - ply_bounds[0], ply_bounds[3] - ply_bounds[2],
+                   ply_bounds[5] - ply_bounds[4]) / 128
+check(2000 < depth_info.GetNumberOfPoints() < 40256,
+      "the range grid gives %d samples at resolution 128" % depth_info.GetNumberOfPoints())
+db = depth_info.GetBounds()
+check(all(db[2 * a] >= ply_bounds[2 * a] - slack and db[2 * a + 1] <= ply_bounds[2 * a + 1] + slack
+          for a in range(3)),
+      "the range-grid O-buffer's bounds %s leave the scan's %s" % (db, ply_bounds))
+print("(f) Volume To O-Buffer: %d CT samples, %d range-grid samples"
+      % (volume_info.GetNumberOfPoints(), depth_info.GetNumberOfPoints()), flush=True)
+
 if failures:
     print("%d check(s) failed" % len(failures))
     sys.exit(1)

@@ -1,0 +1,621 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * BenchmarkHybridRendering: vtkOBufferVolumeMapper against VTK's renderers on the same scenes,
+ * in the same process (issue "Hybrid splatting"). Prints one JSON document to stdout.
+ *
+ * Every case renders 512^2 frames (no multisampling) over an orbit of --views views (default
+ * 12: azimuth steps of 360/views about the view-up of the start view, the camera of
+ * TestSplatMapperReferences), after one warm-up orbit, and reports the median and the minimum
+ * frame time. A frame is vtkRenderWindow::Render() followed by WaitForCompletion(), so the GPU
+ * ray caster's frames are finished when the clock stops. The image error of a method is the
+ * PSNR of its first view against the case's reference (named in the JSON), RGB, 8 bits.
+ *
+ * Cases (numbers as in the issue):
+ *  1 ct:           the cranium CT alone (256x256x108 int16, air dropped by the opacity
+ *                  function at conversion). Ours; vtkFixedPointVolumeRayCastMapper at its
+ *                  default sample distance (1 voxel) and at 0.25 (its quality setting, the
+ *                  reference); vtkGPUVolumeRayCastMapper (default sample distance).
+ *  2 ct_bone:      the CT and its bone surface (399,757 triangles) merged, the bone opaque.
+ *                  Ours; FixedPoint + the bone as a vtkPolyDataMapper actor (reference: the
+ *                  same at sample distance 0.25).
+ *  3 ct_bone_translucent: the same with the bone at opacity 0.3. Ours; the GPU ray caster with
+ *                  dual depth peeling for volumes and the bone as a translucent actor (reference).
+ *  4 surface:      a surface-only O-buffer of about 1M samples (stanford-bunny.obj subdivided
+ *                  twice, 1,111,216 triangles, uniform at 1024^3, 8 bits). Ours; vtkPointGaussianMapper
+ *                  on the decoded sample positions (splat radius = our disk, opaque).
+ *  5 lut:          lookup-table warping on and off, on case 1 and case 4.
+ *  6 skipping:     the whole CT converted (no voxel dropped), a transfer function whose opacity
+ *                  is zero below the 90th percentile of the voxel values (90 % transparent);
+ *                  transparent-brick skipping on and off.
+ */
+#include "vtkActor.h"
+#include "vtkCallbackCommand.h"
+#include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkFixedPointVolumeRayCastMapper.h"
+#include "vtkGPUVolumeRayCastMapper.h"
+#include "vtkImageData.h"
+#include "vtkLinearSubdivisionFilter.h"
+#include "vtkMergeOBuffers.h"
+#include "vtkMetaImageReader.h"
+#include "vtkNew.h"
+#include "vtkOBJReader.h"
+#include "vtkOBuffer.h"
+#include "vtkImageDataToOBuffer.h"
+#include "vtkOBufferToPolyData.h"
+#include "vtkOBufferVolumeMapper.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkPointData.h"
+#include "vtkPointGaussianMapper.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkPolyDataToOBuffer.h"
+#include "vtkProperty.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkSMPTools.h"
+#include "vtkSmartPointer.h"
+#include "vtkTransform.h"
+#include "vtkTransformPolyDataFilter.h"
+#include "vtkTriangleFilter.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkVersion.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+#include "vtkWindowToImageFilter.h"
+#include "vtkXMLPolyDataReader.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace
+{
+int Size = 512;
+int Views = 12;
+
+vtkSmartPointer<vtkImageData> Cranium()
+{
+  vtkNew<vtkMetaImageReader> reader;
+  reader->SetFileName(OBUFFER_DATA_DIR "/ct/cranium_ct0051_256x256x108_int16.mhd");
+  reader->Update();
+  return reader->GetOutput();
+}
+
+/// The transfer functions of TestSplatMapperReferences: soft tissue faint, bone bright.
+void CtFunctions(vtkVolumeProperty* property, int component)
+{
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(-300, 0.6, 0.3, 0.2);
+  color->AddRGBPoint(200, 0.9, 0.6, 0.5);
+  color->AddRGBPoint(600, 1.0, 1.0, 0.9);
+  color->AddRGBPoint(2000, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(-300, 0.0);
+  opacity->AddPoint(-100, 0.02);
+  opacity->AddPoint(200, 0.05);
+  opacity->AddPoint(400, 0.6);
+  opacity->AddPoint(2000, 0.9);
+  property->SetColor(component, color);
+  property->SetScalarOpacity(component, opacity);
+  property->SetInterpolationTypeToLinear();
+}
+
+void SurfaceFunctions(vtkVolumeProperty* property, int component, double r, double g, double b,
+  double alpha)
+{
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(-1e6, r, g, b);
+  color->AddRGBPoint(1e6, r, g, b);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(-1e6, alpha);
+  opacity->AddPoint(1e6, alpha);
+  property->SetColor(component, color);
+  property->SetScalarOpacity(component, opacity);
+}
+
+vtkSmartPointer<vtkPolyData> Bone()
+{
+  vtkNew<vtkXMLPolyDataReader> reader;
+  reader->SetFileName(OBUFFER_DATA_DIR "/ct/cranium_ct0051_bone_surface.vtp");
+  vtkNew<vtkTransform> flip; // the surfaces have y negated (Testing/Data/README.md)
+  flip->Scale(1, -1, 1);
+  vtkNew<vtkTransformPolyDataFilter> transform;
+  transform->SetInputConnection(reader->GetOutputPort());
+  transform->SetTransform(flip);
+  vtkNew<vtkTriangleFilter> triangles;
+  triangles->SetInputConnection(transform->GetOutputPort());
+  triangles->Update();
+  return triangles->GetOutput();
+}
+
+double Seconds(std::chrono::steady_clock::time_point start)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// One renderer in its own window, the camera of TestSplatMapperReferences, an orbit.
+struct Scene
+{
+  vtkNew<vtkRenderWindow> Window;
+  vtkNew<vtkRenderer> Renderer;
+  double Bounds[6];
+  Scene(const double bounds[6], bool depthPeeling)
+  {
+    std::copy(bounds, bounds + 6, this->Bounds);
+    this->Window->SetSize(Size, Size);
+    this->Window->SetMultiSamples(0);
+    this->Window->SetOffScreenRendering(1);
+    this->Window->AddRenderer(this->Renderer);
+    this->Renderer->SetBackground(0, 0, 0);
+    if (depthPeeling)
+    {
+      this->Renderer->SetUseDepthPeeling(1);
+      this->Renderer->SetUseDepthPeelingForVolumes(true);
+      this->Renderer->SetMaximumNumberOfPeels(20);
+      this->Renderer->SetOcclusionRatio(0.0);
+      this->Window->SetAlphaBitPlanes(1);
+    }
+  }
+  void View(int view)
+  {
+    this->Renderer->ResetCamera(this->Bounds);
+    vtkCamera* c = this->Renderer->GetActiveCamera();
+    c->SetPosition(0, 0, 1);
+    c->SetFocalPoint(0, 0, 0);
+    c->SetViewUp(0, 1, 0);
+    this->Renderer->ResetCamera(this->Bounds);
+    c->Elevation(-70);
+    c->Azimuth(30);
+    c->OrthogonalizeViewUp();
+    c->Azimuth(view * 360.0 / Views);
+    c->OrthogonalizeViewUp();
+    this->Renderer->ResetCamera(this->Bounds);
+    c->Zoom(1.3);
+  }
+  vtkSmartPointer<vtkUnsignedCharArray> Pixels()
+  {
+    vtkNew<vtkWindowToImageFilter> grab;
+    grab->SetInput(this->Window);
+    grab->ReadFrontBufferOff();
+    grab->ShouldRerenderOff();
+    grab->Update();
+    auto pixels = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    pixels->DeepCopy(grab->GetOutput()->GetPointData()->GetScalars());
+    return pixels;
+  }
+};
+
+double Psnr(vtkUnsignedCharArray* a, vtkUnsignedCharArray* b)
+{
+  double mse = 0.0;
+  const vtkIdType n = a->GetNumberOfValues();
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    const double d = double(a->GetValue(i)) - double(b->GetValue(i));
+    mse += d * d;
+  }
+  mse /= n;
+  return mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 200.0;
+}
+
+struct Timing
+{
+  std::string Method;
+  double Median = 0, Min = 0;
+  std::vector<double> Frames;
+  vtkSmartPointer<vtkUnsignedCharArray> FirstView;
+  double PsnrToReference = -1; // < 0: not measured
+  std::string Extra;           // more JSON members, each ", \"k\": v"
+};
+
+/// A warm-up orbit, then the timed one; the first view's image kept.
+Timing Orbit(const std::string& method, Scene& scene)
+{
+  Timing t;
+  t.Method = method;
+  for (int v = 0; v < Views; ++v)
+  {
+    scene.View(v);
+    scene.Window->Render();
+    scene.Window->WaitForCompletion();
+    if (v == 0)
+    {
+      t.FirstView = scene.Pixels();
+    }
+  }
+  for (int v = 0; v < Views; ++v)
+  {
+    scene.View(v);
+    const auto start = std::chrono::steady_clock::now();
+    scene.Window->Render();
+    scene.Window->WaitForCompletion();
+    t.Frames.push_back(Seconds(start));
+  }
+  std::vector<double> sorted = t.Frames;
+  std::sort(sorted.begin(), sorted.end());
+  t.Median = Views % 2 ? sorted[Views / 2] : 0.5 * (sorted[Views / 2 - 1] + sorted[Views / 2]);
+  t.Min = sorted.front();
+  std::cerr << "  " << method << ": median " << t.Median << " s\n";
+  return t;
+}
+
+std::string Json(const Timing& t)
+{
+  std::ostringstream o;
+  o << "{\"method\": \"" << t.Method << "\", \"median_s\": " << t.Median
+    << ", \"min_s\": " << t.Min << ", \"frames_s\": [";
+  for (size_t i = 0; i < t.Frames.size(); ++i)
+  {
+    o << (i ? ", " : "") << t.Frames[i];
+  }
+  o << "]";
+  if (t.PsnrToReference >= 0)
+  {
+    o << ", \"psnr_db\": " << t.PsnrToReference;
+  }
+  o << t.Extra << "}";
+  return o.str();
+}
+
+std::string Stats(vtkOBufferVolumeMapper* m)
+{
+  std::ostringstream o;
+  o << ", \"bricks\": " << m->GetLastNumberOfBricks()
+    << ", \"bricks_transparent\": " << m->GetLastBricksTransparent()
+    << ", \"bricks_culled\": " << m->GetLastBricksCulled()
+    << ", \"bricks_occluded\": " << m->GetLastBricksOccluded()
+    << ", \"samples_splatted\": " << m->GetLastSamplesSplatted();
+  return o.str();
+}
+
+struct Case
+{
+  Case(std::string name, std::string reference, std::string note)
+    : Name(std::move(name)), Reference(std::move(reference)), Note(std::move(note))
+  {
+  }
+  std::string Name, Reference, Note;
+  vtkIdType Samples = 0;
+  std::vector<Timing> Methods;
+};
+
+std::string Json(const Case& c)
+{
+  std::ostringstream o;
+  o << "    {\"case\": \"" << c.Name << "\", \"reference\": \"" << c.Reference
+    << "\", \"samples\": " << c.Samples << ", \"note\": \"" << c.Note << "\", \"methods\": [\n";
+  for (size_t i = 0; i < c.Methods.size(); ++i)
+  {
+    o << "      " << Json(c.Methods[i]) << (i + 1 < c.Methods.size() ? ",\n" : "\n");
+  }
+  o << "    ]}";
+  return o.str();
+}
+
+vtkSmartPointer<vtkOBuffer> VolumeOBuffer(vtkImageData* ct, vtkPiecewiseFunction* dropBy)
+{
+  vtkNew<vtkImageDataToOBuffer> convert;
+  convert->SetInputData(ct);
+  convert->SetOpacityFunction(dropBy);
+  convert->Update();
+  auto ob = vtkSmartPointer<vtkOBuffer>::New();
+  ob->ShallowCopy(convert->GetOutput());
+  return ob;
+}
+
+/// Our mapper on an O-buffer in its own scene; surfaces: the components drawn as surfaces.
+struct Ours
+{
+  Scene View;
+  vtkNew<vtkOBufferVolumeMapper> Mapper;
+  vtkNew<vtkVolume> Volume;
+  Ours(const double bounds[6], vtkDataSet* ob, vtkVolumeProperty* property,
+    std::vector<int> surfaces)
+    : View(bounds, false)
+  {
+    this->Mapper->SetInputData(ob);
+    for (int s : surfaces)
+    {
+      this->Mapper->SetSurfaceComponent(s, true);
+    }
+    this->Volume->SetMapper(this->Mapper);
+    this->Volume->SetProperty(property);
+    this->View.Renderer->AddVolume(this->Volume);
+  }
+  Timing Run(const std::string& method)
+  {
+    Timing t = Orbit(method, this->View);
+    t.Extra = Stats(this->Mapper);
+    return t;
+  }
+};
+} // namespace
+
+int main(int argc, char* argv[])
+{
+  std::string only;
+  for (int i = 1; i < argc; ++i)
+  {
+    if (!std::strcmp(argv[i], "--views") && i + 1 < argc)
+    {
+      Views = std::max(1, std::atoi(argv[++i]));
+    }
+    else if (!std::strcmp(argv[i], "--size") && i + 1 < argc)
+    {
+      Size = std::max(16, std::atoi(argv[++i]));
+    }
+    else if (!std::strcmp(argv[i], "--cases") && i + 1 < argc)
+    {
+      only = std::string(",") + argv[++i] + ",";
+    }
+    else
+    {
+      std::cerr << "usage: " << argv[0] << " [--views n] [--size pixels] [--cases 1,2,...]\n";
+      return 2;
+    }
+  }
+  auto wanted = [&](int n) { return only.empty() || only.find("," + std::to_string(n) + ",") != std::string::npos; };
+
+  std::vector<Case> cases;
+  auto ct = Cranium();
+  double bounds[6];
+  ct->GetBounds(bounds);
+  vtkNew<vtkVolumeProperty> ctProperty;
+  CtFunctions(ctProperty, 0);
+  std::cerr << "converting the CT\n";
+  auto start = std::chrono::steady_clock::now();
+  auto ctObuffer = VolumeOBuffer(ct, ctProperty->GetScalarOpacity(0));
+  const double ctConversion = Seconds(start);
+
+  auto fixedPoint = [&](Scene& scene, double sampleDistance) {
+    vtkNew<vtkFixedPointVolumeRayCastMapper> fp;
+    fp->SetInputData(ct);
+    fp->AutoAdjustSampleDistancesOff();
+    fp->SetSampleDistance(sampleDistance);
+    vtkNew<vtkVolume> v;
+    v->SetMapper(fp);
+    v->SetProperty(ctProperty);
+    scene.Renderer->AddVolume(v);
+  };
+  auto gpu = [&](Scene& scene) {
+    vtkNew<vtkGPUVolumeRayCastMapper> m;
+    m->SetInputData(ct);
+    vtkNew<vtkVolume> v;
+    v->SetMapper(m);
+    v->SetProperty(ctProperty);
+    scene.Renderer->AddVolume(v);
+  };
+
+  Timing lutCtOn, lutCtOff;
+  if (wanted(1) || wanted(5))
+  {
+    std::cerr << "case 1: CT alone\n";
+    Case c{ "ct", "fixed_point_sd0.25", "cranium CT 256x256x108, air dropped at conversion" };
+    c.Samples = ctObuffer->GetNumberOfSamples();
+    Scene reference(bounds, false);
+    fixedPoint(reference, 0.25);
+    Timing ref = Orbit("fixed_point_sd0.25", reference);
+    Scene fp(bounds, false);
+    fixedPoint(fp, 1.0);
+    Timing fpTiming = Orbit("fixed_point", fp);
+    Scene g(bounds, false);
+    gpu(g);
+    Timing gTiming = Orbit("gpu_ray_cast", g);
+    Ours ours(bounds, ctObuffer, ctProperty, {});
+    Timing o = ours.Run("obuffer_splats");
+    lutCtOn = o;
+    ours.Mapper->UseLookupTableWarpingOff();
+    lutCtOff = ours.Run("obuffer_splats_no_lut");
+    for (Timing* t : { &ref, &fpTiming, &gTiming, &o })
+    {
+      t->PsnrToReference = Psnr(t->FirstView, ref.FirstView);
+    }
+    // The PSNR against FixedPoint at its default sample distance too (the timed peer).
+    std::ostringstream extra;
+    extra << ", \"psnr_to_fixed_point_db\": " << Psnr(o.FirstView, fpTiming.FirstView)
+          << ", \"conversion_s\": " << ctConversion;
+    o.Extra += extra.str();
+    c.Methods = { o, fpTiming, ref, gTiming };
+    if (wanted(1))
+    {
+      cases.push_back(c);
+    }
+  }
+
+  if (wanted(2) || wanted(3))
+  {
+    auto bone = Bone();
+    vtkNew<vtkMergeOBuffers> merge;
+    merge->AddInputData(ctObuffer);
+    merge->AddInputData(bone); // converted onto the CT's grid on the way
+    start = std::chrono::steady_clock::now();
+    merge->Update();
+    const double mergeSeconds = Seconds(start);
+    vtkOBuffer* merged = vtkOBuffer::SafeDownCast(merge->GetOutput());
+    auto boneActor = [&](Scene& scene, double opacity) {
+      vtkNew<vtkPolyDataMapper> m;
+      m->SetInputData(bone);
+      m->ScalarVisibilityOff();
+      vtkNew<vtkActor> a;
+      a->SetMapper(m);
+      a->GetProperty()->SetColor(0.95, 0.92, 0.85);
+      a->GetProperty()->SetOpacity(opacity);
+      a->GetProperty()->SetAmbient(1.0);
+      a->GetProperty()->SetDiffuse(0.0);
+      scene.Renderer->AddActor(a);
+    };
+    for (int n : { 2, 3 })
+    {
+      if (!wanted(n))
+      {
+        continue;
+      }
+      const double alpha = n == 2 ? 1.0 : 0.3;
+      std::cerr << "case " << n << ": CT + bone surface, opacity " << alpha << "\n";
+      Case c{ n == 2 ? "ct_bone" : "ct_bone_translucent",
+        n == 2 ? "fixed_point_sd0.25_actor" : "gpu_ray_cast_depth_peeling",
+        "CT + bone surface (399,757 triangles) merged, bone unshaded" };
+      c.Samples = merged->GetNumberOfSamples();
+      vtkNew<vtkVolumeProperty> property;
+      CtFunctions(property, 0);
+      SurfaceFunctions(property, 1, 0.95, 0.92, 0.85, alpha);
+      Ours ours(bounds, merged, property, { 1 });
+      Timing o = ours.Run("obuffer_splats");
+      o.Extra += ", \"merge_s\": " + std::to_string(mergeSeconds);
+      if (n == 2)
+      {
+        Scene reference(bounds, false);
+        fixedPoint(reference, 0.25);
+        boneActor(reference, 1.0);
+        Timing ref = Orbit("fixed_point_sd0.25_actor", reference);
+        Scene fp(bounds, false);
+        fixedPoint(fp, 1.0);
+        boneActor(fp, 1.0);
+        Timing f = Orbit("fixed_point_actor", fp);
+        for (Timing* t : { &ref, &f, &o })
+        {
+          t->PsnrToReference = Psnr(t->FirstView, ref.FirstView);
+        }
+        c.Methods = { o, f, ref };
+      }
+      else
+      {
+        Scene reference(bounds, true);
+        gpu(reference);
+        boneActor(reference, alpha);
+        Timing ref = Orbit("gpu_ray_cast_depth_peeling", reference);
+        for (Timing* t : { &ref, &o })
+        {
+          t->PsnrToReference = Psnr(t->FirstView, ref.FirstView);
+        }
+        c.Methods = { o, ref };
+      }
+      cases.push_back(c);
+    }
+  }
+
+  Timing lutSurfaceOn, lutSurfaceOff;
+  if (wanted(4) || wanted(5))
+  {
+    std::cerr << "case 4: surface-only O-buffer\n";
+    vtkNew<vtkOBJReader> reader;
+    reader->SetFileName(OBUFFER_DATA_DIR "/meshes/stanford-bunny.obj");
+    vtkNew<vtkTriangleFilter> triangles;
+    triangles->SetInputConnection(reader->GetOutputPort());
+    vtkNew<vtkLinearSubdivisionFilter> subdivide;
+    subdivide->SetInputConnection(triangles->GetOutputPort());
+    subdivide->SetNumberOfSubdivisions(2);
+    vtkNew<vtkPolyDataToOBuffer> convert;
+    convert->SetInputConnection(subdivide->GetOutputPort());
+    convert->SetResolution(1024);
+    convert->SetBitsPerAxis(8);
+    convert->Update();
+    vtkOBuffer* surface = convert->GetOutput();
+    double sb[6];
+    surface->GetBounds(sb);
+    Case c{ "surface", "", "stanford-bunny.obj subdivided twice, uniform 1024^3, 8 bits" };
+    c.Samples = surface->GetNumberOfSamples();
+    vtkNew<vtkVolumeProperty> property;
+    SurfaceFunctions(property, 0, 0.9, 0.8, 0.6, 1.0);
+    property->ShadeOn();
+    Ours ours(sb, surface, property, { 0 });
+    Timing o = ours.Run("obuffer_splats");
+    lutSurfaceOn = o;
+    ours.Mapper->UseLookupTableWarpingOff();
+    lutSurfaceOff = ours.Run("obuffer_splats_no_lut");
+
+    vtkNew<vtkOBufferToPolyData> decode;
+    decode->SetInputData(surface);
+    decode->Update();
+    Scene pg(sb, false);
+    vtkNew<vtkPointGaussianMapper> gaussian;
+    gaussian->SetInputData(decode->GetOutput());
+    gaussian->EmissiveOff();
+    gaussian->ScalarVisibilityOff();
+    gaussian->SetScaleFactor(0.75 * surface->GetSpacing()[0]);
+    gaussian->SetSplatShaderCode(nullptr); // the default Gaussian splat
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(gaussian);
+    actor->GetProperty()->SetColor(0.9, 0.8, 0.6);
+    pg.Renderer->AddActor(actor);
+    Timing p = Orbit("point_gaussian", pg);
+    o.PsnrToReference = -1;
+    c.Methods = { o, p };
+    if (wanted(4))
+    {
+      cases.push_back(c);
+    }
+  }
+
+  if (wanted(5))
+  {
+    Case c{ "lut", "", "lookup-table warping on and off, on cases 1 and 4" };
+    lutCtOn.Method = "ct_lut_on";
+    lutCtOff.Method = "ct_lut_off";
+    lutSurfaceOn.Method = "surface_lut_on";
+    lutSurfaceOff.Method = "surface_lut_off";
+    c.Methods = { lutCtOn, lutCtOff, lutSurfaceOn, lutSurfaceOff };
+    cases.push_back(c);
+  }
+
+  if (wanted(6))
+  {
+    std::cerr << "case 6: brick skipping, 90 % transparent\n";
+    // The 90th percentile of the voxel values: opacity is zero below it.
+    vtkDataArray* s = ct->GetPointData()->GetScalars();
+    std::vector<double> values(s->GetNumberOfTuples());
+    for (vtkIdType i = 0; i < s->GetNumberOfTuples(); ++i)
+    {
+      values[i] = s->GetComponent(i, 0);
+    }
+    const size_t k = values.size() * 9 / 10;
+    std::nth_element(values.begin(), values.begin() + k, values.end());
+    const double p90 = values[k];
+    vtkNew<vtkVolumeProperty> property;
+    CtFunctions(property, 0);
+    vtkNew<vtkPiecewiseFunction> opacity;
+    opacity->AddPoint(p90 - 1e-3, 0.0);
+    opacity->AddPoint(p90, 0.05);
+    opacity->AddPoint(std::max(p90 + 1, 400.0), 0.6);
+    opacity->AddPoint(std::max(p90 + 2, 2000.0), 0.9);
+    property->SetScalarOpacity(0, opacity);
+    vtkIdType transparent = 0;
+    for (vtkIdType i = 0; i < s->GetNumberOfTuples(); ++i)
+    {
+      transparent += opacity->GetValue(s->GetComponent(i, 0)) <= 0.0;
+    }
+    auto all = VolumeOBuffer(ct, nullptr);
+    Case c{ "skipping", "", "whole CT (no voxel dropped), opacity 0 below the 90th percentile" };
+    c.Samples = all->GetNumberOfSamples();
+    std::ostringstream note;
+    note << c.Note << " (" << p90 << "): " << 100.0 * transparent / s->GetNumberOfTuples()
+         << " % of the voxels transparent";
+    c.Note = note.str();
+    Ours ours(bounds, all, property, {});
+    Timing on = ours.Run("skipping_on");
+    ours.Mapper->SkipTransparentBricksOff();
+    Timing off = ours.Run("skipping_off");
+    c.Methods = { on, off };
+    cases.push_back(c);
+  }
+
+  std::cout << "{\n  \"benchmark\": \"hybrid_rendering\",\n  \"vtk\": \"" << vtkVersion::GetVTKVersion()
+            << "\",\n  \"smp_backend\": \"" << vtkSMPTools::GetBackend()
+            << "\",\n  \"threads\": " << vtkSMPTools::GetEstimatedNumberOfThreads()
+            << ",\n  \"size\": " << Size << ",\n  \"views\": " << Views << ",\n  \"cases\": [\n";
+  for (size_t i = 0; i < cases.size(); ++i)
+  {
+    std::cout << Json(cases[i]) << (i + 1 < cases.size() ? ",\n" : "\n");
+  }
+  std::cout << "  ]\n}\n";
+  return 0;
+}

@@ -1,0 +1,426 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// vtkOBufferVolumeMapper against independent VTK renderings of the same scene, in the same test,
+// plus a baseline image of each of ours:
+//  (a) a real CT alone, against vtkFixedPointVolumeRayCastMapper with the same transfer functions;
+//  (b) the CT with an opaque surface through it, against FixedPoint plus a vtkPolyDataMapper actor;
+//  (c) the CT with a translucent surface inside it (merged into the O-buffer), against
+//      vtkGPUVolumeRayCastMapper with dual depth peeling for volumes;
+//  (d) the cranium CT with its own bone (opaque) and skin (translucent) surfaces merged, the
+//      hybrid scene of the demo, against the GPU ray caster with the surfaces as actors.
+// PSNR thresholds are stated per case; the baselines use VTK 9.1's image difference at 10.
+#include "vtkActor.h"
+#include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkFixedPointVolumeRayCastMapper.h"
+#include "vtkGPUVolumeRayCastMapper.h"
+#include "vtkImageData.h"
+#include "vtkMergeOBuffers.h"
+#include "vtkMetaImageReader.h"
+#include "vtkNew.h"
+#include "vtkOBuffer.h"
+#include "vtkImageDataToOBuffer.h"
+#include "vtkOBufferVolumeMapper.h"
+#include "vtkPNGWriter.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkPointData.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkPolyDataToOBuffer.h"
+#include "vtkProperty.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkSmartPointer.h"
+#include "vtkSphereSource.h"
+#include "vtkTesting.h"
+#include "vtkTransform.h"
+#include "vtkTransformPolyDataFilter.h"
+#include "vtkTriangleFilter.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+#include "vtkWindowToImageFilter.h"
+#include "vtkXMLPolyDataReader.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+namespace
+{
+constexpr int Size = 512;
+
+vtkSmartPointer<vtkImageData> Cranium()
+{
+  vtkNew<vtkMetaImageReader> reader;
+  reader->SetFileName(OBUFFER_DATA_DIR "/ct/cranium_ct0051_256x256x108_int16.mhd");
+  reader->Update();
+  return reader->GetOutput();
+}
+
+/// Soft tissue faint and warm, bone bright (the transfer functions of every case).
+void CtFunctions(vtkVolumeProperty* property, int component)
+{
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(-300, 0.6, 0.3, 0.2);
+  color->AddRGBPoint(200, 0.9, 0.6, 0.5);
+  color->AddRGBPoint(600, 1.0, 1.0, 0.9);
+  color->AddRGBPoint(2000, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(-300, 0.0);
+  opacity->AddPoint(-100, 0.02);
+  opacity->AddPoint(200, 0.05);
+  opacity->AddPoint(400, 0.6);
+  opacity->AddPoint(2000, 0.9);
+  property->SetColor(component, color);
+  property->SetScalarOpacity(component, opacity);
+  property->SetInterpolationTypeToLinear(); // the ray casters' references interpolate
+}
+
+/// A surface component: one colour and one opacity for every scalar.
+void SurfaceFunctions(vtkVolumeProperty* property, int component, double r, double g, double b,
+  double alpha)
+{
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(-1e6, r, g, b);
+  color->AddRGBPoint(1e6, r, g, b);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(-1e6, alpha);
+  opacity->AddPoint(1e6, alpha);
+  property->SetColor(component, color);
+  property->SetScalarOpacity(component, opacity);
+}
+
+vtkSmartPointer<vtkOBuffer> CtOBuffer(vtkImageData* ct, vtkVolumeProperty* property)
+{
+  vtkNew<vtkImageDataToOBuffer> convert;
+  convert->SetInputData(ct);
+  convert->SetOpacityFunction(property->GetScalarOpacity(0)); // air never shows: drop it
+  convert->Update();
+  auto ob = vtkSmartPointer<vtkOBuffer>::New();
+  ob->ShallowCopy(convert->GetOutput());
+  return ob;
+}
+
+struct Picture
+{
+  vtkNew<vtkRenderWindow> Window;
+  vtkNew<vtkRenderer> Renderer;
+  Picture()
+  {
+    this->Window->SetSize(Size, Size);
+    this->Window->SetMultiSamples(0);
+    this->Window->AddRenderer(this->Renderer);
+    this->Renderer->SetBackground(0, 0, 0);
+  }
+  void Camera(const double bounds[6])
+  {
+    this->Renderer->ResetCamera(bounds);
+    vtkCamera* c = this->Renderer->GetActiveCamera();
+    c->Elevation(-70);
+    c->Azimuth(30);
+    c->OrthogonalizeViewUp();
+    this->Renderer->ResetCamera(bounds);
+    c->Zoom(1.3);
+  }
+  vtkSmartPointer<vtkUnsignedCharArray> Pixels()
+  {
+    this->Window->Render();
+    vtkNew<vtkWindowToImageFilter> grab;
+    grab->SetInput(this->Window);
+    grab->Update();
+    auto pixels = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    pixels->DeepCopy(grab->GetOutput()->GetPointData()->GetScalars());
+    return pixels;
+  }
+};
+
+/// Writes pixels of a Size x Size window as a PNG into the test's temporary directory, so that
+/// a failed comparison can be looked at (reference and ours side by side).
+void Save(vtkUnsignedCharArray* pixels, const std::string& name)
+{
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(Size, Size, 1);
+  image->GetPointData()->SetScalars(pixels);
+  vtkNew<vtkPNGWriter> writer;
+  writer->SetInputData(image);
+  writer->SetFileName((std::string(OBUFFER_TEMP_DIR) + "/" + name + ".png").c_str());
+  writer->Write();
+}
+
+double Psnr(vtkUnsignedCharArray* a, vtkUnsignedCharArray* b)
+{
+  double mse = 0.0;
+  const vtkIdType n = a->GetNumberOfValues();
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    const double d = double(a->GetValue(i)) - double(b->GetValue(i));
+    mse += d * d;
+  }
+  mse /= n;
+  return mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 200.0;
+}
+
+void ExpectBaseline(vtkRenderWindow* window, const std::string& name)
+{
+  vtkNew<vtkTesting> testing;
+  testing->AddArgument("-V");
+  testing->AddArgument((std::string(OBUFFER_BASELINE_DIR) + "/" + name + ".png").c_str());
+  testing->AddArgument("-T");
+  testing->AddArgument(OBUFFER_TEMP_DIR);
+  testing->SetRenderWindow(window);
+  EXPECT_EQ(testing->RegressionTest(10.0), vtkTesting::PASSED) << name;
+}
+
+vtkSmartPointer<vtkPolyData> Sphere(const double center[3], double radius)
+{
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetCenter(center[0], center[1], center[2]);
+  sphere->SetRadius(radius);
+  sphere->SetThetaResolution(64);
+  sphere->SetPhiResolution(64);
+  vtkNew<vtkTriangleFilter> triangles;
+  triangles->SetInputConnection(sphere->GetOutputPort());
+  triangles->Update();
+  return triangles->GetOutput();
+}
+} // namespace
+
+// (a) The CT alone against FixedPoint (sample distance a quarter voxel: its quality setting).
+TEST(SplatMapperReferences, CtAgainstFixedPoint)
+{
+  auto ct = Cranium();
+  vtkNew<vtkVolumeProperty> property;
+  CtFunctions(property, 0);
+  double bounds[6];
+  ct->GetBounds(bounds);
+
+  Picture reference;
+  vtkNew<vtkFixedPointVolumeRayCastMapper> fixedPoint;
+  fixedPoint->SetInputData(ct);
+  fixedPoint->AutoAdjustSampleDistancesOff();
+  fixedPoint->SetSampleDistance(0.25);
+  vtkNew<vtkVolume> referenceVolume;
+  referenceVolume->SetMapper(fixedPoint);
+  referenceVolume->SetProperty(property);
+  reference.Renderer->AddVolume(referenceVolume);
+  reference.Camera(bounds);
+  auto expected = reference.Pixels();
+
+  Picture ours;
+  vtkNew<vtkOBufferVolumeMapper> mapper;
+  mapper->SetInputData(CtOBuffer(ct, property));
+  vtkNew<vtkVolume> volume;
+  volume->SetMapper(mapper);
+  volume->SetProperty(property);
+  ours.Renderer->AddVolume(volume);
+  ours.Camera(bounds);
+  auto actual = ours.Pixels();
+  Save(expected, "SplatCtAlone-reference");
+  Save(actual, "SplatCtAlone-ours");
+  const double psnr = Psnr(expected, actual);
+  std::cout << "(a) PSNR against FixedPoint: " << psnr << " dB\n";
+  EXPECT_GE(psnr, 28.0);
+  ExpectBaseline(ours.Window, "SplatCtAlone");
+}
+
+// (b) An opaque sphere through the CT: FixedPoint plus the sphere as a polygonal actor, against
+// our mapper plus the same actor (the mapper honours the depth buffer).
+TEST(SplatMapperReferences, OpaqueSurfaceThroughCt)
+{
+  auto ct = Cranium();
+  vtkNew<vtkVolumeProperty> property;
+  CtFunctions(property, 0);
+  double bounds[6];
+  ct->GetBounds(bounds);
+  // Through the skin on the side the camera sees: part in air, part behind soft tissue.
+  const double center[3] = { 0.62 * bounds[1], 0.1 * bounds[3], 0.5 * bounds[5] };
+  auto sphere = Sphere(center, 35.0);
+  auto addSphere = [&](vtkRenderer* renderer) {
+    vtkNew<vtkPolyDataMapper> m;
+    m->SetInputData(sphere);
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(m);
+    actor->GetProperty()->SetColor(0.2, 0.5, 1.0);
+    renderer->AddActor(actor);
+  };
+
+  Picture reference;
+  vtkNew<vtkFixedPointVolumeRayCastMapper> fixedPoint;
+  fixedPoint->SetInputData(ct);
+  fixedPoint->AutoAdjustSampleDistancesOff();
+  fixedPoint->SetSampleDistance(0.25);
+  vtkNew<vtkVolume> referenceVolume;
+  referenceVolume->SetMapper(fixedPoint);
+  referenceVolume->SetProperty(property);
+  reference.Renderer->AddVolume(referenceVolume);
+  addSphere(reference.Renderer);
+  reference.Camera(bounds);
+  auto expected = reference.Pixels();
+
+  Picture ours;
+  vtkNew<vtkOBufferVolumeMapper> mapper;
+  mapper->SetInputData(CtOBuffer(ct, property));
+  vtkNew<vtkVolume> volume;
+  volume->SetMapper(mapper);
+  volume->SetProperty(property);
+  ours.Renderer->AddVolume(volume);
+  addSphere(ours.Renderer);
+  ours.Camera(bounds);
+  auto actual = ours.Pixels();
+  Save(expected, "SplatCtOpaqueSurface-reference");
+  Save(actual, "SplatCtOpaqueSurface-ours");
+  const double psnr = Psnr(expected, actual);
+  std::cout << "(b) PSNR against FixedPoint + actor: " << psnr << " dB\n";
+  EXPECT_GE(psnr, 28.0);
+  ExpectBaseline(ours.Window, "SplatCtOpaqueSurface");
+}
+
+// (c) A translucent sphere inside the CT, merged into the O-buffer as a second source, against
+// the GPU ray caster with dual depth peeling for volumes and the sphere as a translucent actor.
+TEST(SplatMapperReferences, TranslucentSurfaceInsideCt)
+{
+  auto ct = Cranium();
+  vtkNew<vtkVolumeProperty> property;
+  CtFunctions(property, 0);
+  SurfaceFunctions(property, 1, 0.2, 0.6, 1.0, 0.5);
+  double bounds[6];
+  ct->GetBounds(bounds);
+  // Half out of the head on the side the camera sees: its outer half in air, its inner half
+  // seen through the soft tissue.
+  const double center[3] = { 0.5 * bounds[1], 0.12 * bounds[3], 0.5 * bounds[5] };
+  auto sphere = Sphere(center, 40.0);
+
+  Picture reference;
+  reference.Renderer->SetUseDepthPeeling(1);
+  reference.Renderer->SetUseDepthPeelingForVolumes(true);
+  reference.Renderer->SetMaximumNumberOfPeels(20);
+  reference.Renderer->SetOcclusionRatio(0.0);
+  reference.Window->SetAlphaBitPlanes(1);
+  vtkNew<vtkGPUVolumeRayCastMapper> gpu;
+  gpu->SetInputData(ct);
+  gpu->AutoAdjustSampleDistancesOff();
+  gpu->SetSampleDistance(0.25);
+  vtkNew<vtkVolumeProperty> ctOnly;
+  CtFunctions(ctOnly, 0);
+  vtkNew<vtkVolume> referenceVolume;
+  referenceVolume->SetMapper(gpu);
+  referenceVolume->SetProperty(ctOnly);
+  reference.Renderer->AddVolume(referenceVolume);
+  vtkNew<vtkPolyDataMapper> sphereMapper;
+  sphereMapper->SetInputData(sphere);
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(sphereMapper);
+  actor->GetProperty()->SetColor(0.2, 0.6, 1.0);
+  actor->GetProperty()->SetOpacity(0.5);
+  actor->GetProperty()->SetAmbient(1.0);
+  actor->GetProperty()->SetDiffuse(0.0);
+  reference.Renderer->AddActor(actor);
+  reference.Camera(bounds);
+  auto expected = reference.Pixels();
+
+  Picture ours;
+  auto ctObuffer = CtOBuffer(ct, property);
+  vtkNew<vtkMergeOBuffers> merge;
+  merge->AddInputData(ctObuffer);
+  merge->AddInputData(sphere); // converted on the way, onto the CT's grid
+  merge->Update();
+  vtkNew<vtkOBufferVolumeMapper> mapper;
+  mapper->SetInputConnection(merge->GetOutputPort());
+  mapper->SetSurfaceComponent(1, true);
+  vtkNew<vtkVolume> volume;
+  volume->SetMapper(mapper);
+  volume->SetProperty(property);
+  ours.Renderer->AddVolume(volume);
+  ours.Camera(bounds);
+  auto actual = ours.Pixels();
+  Save(expected, "SplatCtTranslucentSurface-reference");
+  Save(actual, "SplatCtTranslucentSurface-ours");
+  const double psnr = Psnr(expected, actual);
+  std::cout << "(c) PSNR against the GPU ray caster with depth peeling: " << psnr << " dB\n";
+  EXPECT_GE(psnr, 24.0);
+  ExpectBaseline(ours.Window, "SplatCtTranslucentSurface");
+}
+
+// (d) The cranium with its bone (opaque) and skin (translucent) iso-surfaces merged.
+TEST(SplatMapperReferences, CraniumWithBoneAndSkin)
+{
+  auto ct = Cranium();
+  // The surfaces are in millimetres with y negated relative to the volume (Testing/Data/README).
+  auto surface = [](const char* name) {
+    vtkNew<vtkXMLPolyDataReader> reader;
+    reader->SetFileName((std::string(OBUFFER_DATA_DIR) + "/ct/" + name).c_str());
+    vtkNew<vtkTransform> flip;
+    flip->Scale(1, -1, 1);
+    vtkNew<vtkTransformPolyDataFilter> transform;
+    transform->SetInputConnection(reader->GetOutputPort());
+    transform->SetTransform(flip);
+    vtkNew<vtkTriangleFilter> triangles;
+    triangles->SetInputConnection(transform->GetOutputPort());
+    triangles->Update();
+    return vtkSmartPointer<vtkPolyData>(triangles->GetOutput());
+  };
+  auto bone = surface("cranium_ct0051_bone_surface.vtp");
+  auto skin = surface("cranium_ct0051_skin_surface.vtp");
+  vtkNew<vtkVolumeProperty> property;
+  CtFunctions(property, 0);
+  SurfaceFunctions(property, 1, 0.95, 0.92, 0.85, 1.0);
+  SurfaceFunctions(property, 2, 0.9, 0.6, 0.5, 0.25);
+  double bounds[6];
+  ct->GetBounds(bounds);
+
+  Picture reference;
+  reference.Renderer->SetUseDepthPeeling(1);
+  reference.Renderer->SetUseDepthPeelingForVolumes(true);
+  reference.Renderer->SetMaximumNumberOfPeels(20);
+  reference.Renderer->SetOcclusionRatio(0.0);
+  reference.Window->SetAlphaBitPlanes(1);
+  vtkNew<vtkGPUVolumeRayCastMapper> gpu;
+  gpu->SetInputData(ct);
+  gpu->AutoAdjustSampleDistancesOff();
+  gpu->SetSampleDistance(0.25);
+  vtkNew<vtkVolumeProperty> ctOnly;
+  CtFunctions(ctOnly, 0);
+  vtkNew<vtkVolume> referenceVolume;
+  referenceVolume->SetMapper(gpu);
+  referenceVolume->SetProperty(ctOnly);
+  reference.Renderer->AddVolume(referenceVolume);
+  for (auto* s : { bone.Get(), skin.Get() })
+  {
+    vtkNew<vtkPolyDataMapper> m;
+    m->SetInputData(s);
+    m->ScalarVisibilityOff();
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(m);
+    const bool isBone = s == bone.Get();
+    actor->GetProperty()->SetColor(isBone ? 0.95 : 0.9, isBone ? 0.92 : 0.6, isBone ? 0.85 : 0.5);
+    actor->GetProperty()->SetOpacity(isBone ? 1.0 : 0.25);
+    actor->GetProperty()->SetAmbient(1.0);
+    actor->GetProperty()->SetDiffuse(0.0);
+    reference.Renderer->AddActor(actor);
+  }
+  reference.Camera(bounds);
+  auto expected = reference.Pixels();
+
+  Picture ours;
+  vtkNew<vtkMergeOBuffers> merge;
+  merge->AddInputData(CtOBuffer(ct, property));
+  merge->AddInputData(bone);
+  merge->AddInputData(skin);
+  merge->Update();
+  vtkNew<vtkOBufferVolumeMapper> mapper;
+  mapper->SetInputConnection(merge->GetOutputPort());
+  mapper->SetSurfaceComponent(1, true);
+  mapper->SetSurfaceComponent(2, true);
+  vtkNew<vtkVolume> volume;
+  volume->SetMapper(mapper);
+  volume->SetProperty(property);
+  ours.Renderer->AddVolume(volume);
+  ours.Camera(bounds);
+  auto actual = ours.Pixels();
+  Save(expected, "SplatCraniumBoneSkin-reference");
+  Save(actual, "SplatCraniumBoneSkin-ours");
+  const double psnr = Psnr(expected, actual);
+  std::cout << "(d) PSNR against the GPU ray caster with depth peeling: " << psnr << " dB\n";
+  EXPECT_GE(psnr, 21.0); // 22.2 here: the bone and skin caps of the cut slab z-fight
+  ExpectBaseline(ours.Window, "SplatCraniumBoneSkin");
+}
