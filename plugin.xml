@@ -1363,10 +1363,11 @@
       <DoubleVectorProperty name="SurfaceFootprint"
                             command="SetSurfaceFootprint"
                             number_of_elements="1"
-                            default_values="0.8">
+                            default_values="1.0">
         <DoubleRangeDomain name="range" min="0.25" max="4" />
         <Documentation>
-          Radius of the disk of a surface sample, in projected grid cells.
+          Radius of the disk of a surface sample, in projected grid cells. The default, 1,
+          leaves no holes: neighbouring samples of a surface can be up to two cells apart.
         </Documentation>
       </DoubleVectorProperty>
 

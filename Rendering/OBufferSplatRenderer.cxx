@@ -71,6 +71,12 @@ void AxisOrder(std::int64_t g0, int edge, bool parallel, double e, double d, int
   });
 }
 
+/// A splat's footprint in pixels: A dx^2 + 2 B dx dy + C dy^2 <= 1 about its centre.
+struct Ellipse
+{
+  double A = 1.0, B = 0.0, C = 1.0;
+};
+
 class Renderer
 {
 public:
@@ -128,11 +134,9 @@ public:
     this->CellPixels = std::max(sx, sy) * h;
     this->SurfaceCellPixels = std::max(sx, sy) * hmax;
     // Surface layers (CompositeDisk): distance along the view is measured by clip w (perspective)
-    // or clip z (parallel), both affine in the world position; the tolerance is
-    // SurfaceLayerThickness cells of that measure.
+    // or clip z (parallel), both affine in the world position; LayerScale is one cell of it.
     const double* row = cam.Parallel ? m + 8 : m + 12;
-    this->LayerTolerance = static_cast<float>(opt.SurfaceLayerThickness * hmax *
-      std::sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]));
+    this->LayerScale = hmax * std::sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]);
     bool surfaces = false;
     for (int k = 0; k < in.NumberOfMaterials; ++k)
     {
@@ -487,9 +491,45 @@ public:
     }
     if (mat.Surface)
     {
+      // Overlapping disks of one surface differ in depth by up to their diameter times the
+      // slope of the surface against the view (clamped at 76 degrees; no normal: face-on).
+      double thickness = this->Opt.SurfaceLayerThickness;
+      if (this->In.Normal)
+      {
+        const float* n = this->In.Normal + 3 * i;
+        const double cosine = std::max(0.25, std::fabs(n[0] * this->Cam.Direction[0] +
+          n[1] * this->Cam.Direction[1] + n[2] * this->Cam.Direction[2]));
+        thickness += 2.0 * this->Opt.SurfaceFootprint * std::sqrt(1.0 - cosine * cosine) / cosine;
+      }
+      // The disk lies in the surface's tangent plane, so it projects to an ellipse whose minor
+      // axis, along the normal's image, is cos(angle to the view) times the radius: at a
+      // silhouette the splats do not spill past the surface's outline.
+      Ellipse e;
+      e.A = e.C = 1.0 / (radius * radius);
+      if (this->In.Normal)
+      {
+        const float* n = this->In.Normal + 3 * i;
+        const double* w = this->Cam.WorldToClip;
+        const double ex = (w[0] * n[0] + w[1] * n[1] + w[2] * n[2]) * this->Cam.Width;
+        const double ey = (w[4] * n[0] + w[5] * n[1] + w[6] * n[2]) * this->Cam.Height;
+        const double length = std::sqrt(ex * ex + ey * ey);
+        const double cosine = std::max(0.25, std::fabs(n[0] * this->Cam.Direction[0] +
+          n[1] * this->Cam.Direction[1] + n[2] * this->Cam.Direction[2]));
+        // A little wider than the exact projection: neighbours are not evenly spaced.
+        const double minor = std::min(1.0, cosine + 0.1);
+        if (length > 0.0 && minor < 1.0)
+        {
+          const double k = (1.0 / (minor * minor) - 1.0) / (radius * radius);
+          const double ux = ex / length, uy = ey / length;
+          e.A += k * ux * ux;
+          e.B = k * ux * uy;
+          e.C += k * uy * uy;
+        }
+      }
       const float layer = static_cast<float>(this->Cam.Parallel ? c[2] : c[3]);
-      this->CompositeDisk(sx, sy, radius, px0, px1, py0, py1, depth, layer,
-        static_cast<std::uint8_t>(m + 1), alpha, rgb, open);
+      this->CompositeDisk(sx, sy, e, px0, px1, py0, py1, depth, layer,
+        static_cast<float>(thickness * this->LayerScale), static_cast<std::uint8_t>(m + 1), alpha,
+        rgb, open);
     }
     else
     {
@@ -549,31 +589,33 @@ public:
   }
 
   /**
-   * A disk footprint of full weight (surface samples). The disks of one surface overlap (they
+   * A disk footprint of full weight (surface samples), an ellipse on the image (Splat). The
+   * disks of one surface overlap (they
    * must, or it has holes), so a translucent surface would compound its opacity where two
    * cover a pixel and show the overlap pattern. A pixel therefore remembers the last surface
    * it received (material + 1) and where along the view (`layer`): a disk of the same material
-   * within LayerTolerance of it belongs to the same surface and adds nothing; the first one,
+   * within `tolerance` of it belongs to the same surface and adds nothing; the first one,
    * the nearest in visibility order, gives the surface's colour and opacity. A surface seen
    * again farther on (the back of a head) or another surface composites as usual.
    */
-  void CompositeDisk(double sx, double sy, double radius, int px0, int px1, int py0, int py1,
-    float depth, float layer, std::uint8_t material, float alpha, const float rgb[3],
-    std::int64_t& open) const
+  void CompositeDisk(double sx, double sy, const Ellipse& e, int px0, int px1, int py0, int py1,
+    float depth, float layer, float tolerance, std::uint8_t material, float alpha,
+    const float rgb[3], std::int64_t& open) const
   {
-    const double r2 = radius * radius;
     const int width = this->Cam.Width;
     for (int py = py0; py <= py1; ++py)
     {
+      // The row's span: A dx^2 + 2 B dx dy + C dy^2 <= 1.
       const double dy = py - sy;
-      const double rest = r2 - dy * dy;
-      if (rest < 0)
+      const double discriminant = e.B * e.B * dy * dy - e.A * (e.C * dy * dy - 1.0);
+      if (discriminant < 0)
       {
         continue;
       }
-      const double half = std::sqrt(rest);
-      const int a0 = std::max(px0, static_cast<int>(std::ceil(sx - half)));
-      const int a1 = std::min(px1, static_cast<int>(std::floor(sx + half)));
+      const double root = std::sqrt(discriminant);
+      const double mid = -e.B * dy / e.A;
+      const int a0 = std::max(px0, static_cast<int>(std::ceil(sx + mid - root / e.A)));
+      const int a1 = std::min(px1, static_cast<int>(std::floor(sx + mid + root / e.A)));
       const std::int64_t first = static_cast<std::int64_t>(py) * width;
       float* pixel = this->Image + 4 * (first + a0);
       const float* z = this->Cam.Depth ? this->Cam.Depth + first : nullptr;
@@ -586,7 +628,7 @@ public:
           continue;
         }
         const bool sameLayer = layerMaterial[px] == material &&
-          std::fabs(layer - layerDepth[px]) <= this->LayerTolerance;
+          std::fabs(layer - layerDepth[px]) <= tolerance;
         layerMaterial[px] = material;
         layerDepth[px] = layer; // chained: a surface seen at a grazing angle stays one layer
         if (sameLayer)
@@ -618,7 +660,7 @@ private:
   // Per pixel, the last surface composited (CompositeDisk); strips own disjoint rows.
   mutable std::vector<float> LayerDepth;
   mutable std::vector<std::uint8_t> LayerMaterial;
-  float LayerTolerance = 0.0f;
+  double LayerScale = 0.0; // clip w (or z) per cell along the view
 };
 } // namespace
 

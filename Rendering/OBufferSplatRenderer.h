@@ -88,9 +88,10 @@ struct SplatOptions
   bool EarlyTermination = true;
   bool SkipInvisibleBricks = true;
   double VolumeFootprint = 0.75; ///< Gaussian sigma = 0.6 x this x projected cell size
-  double SurfaceFootprint = 0.8; ///< disk radius in projected cells
-  /// Disks of one surface material closer than this many cells along the view are one layer
-  /// of that surface: a pixel takes its opacity once (see CompositeDisk).
+  double SurfaceFootprint = 1.0; ///< disk radius in projected cells
+  /// Disks of one surface material closer than this many cells along the view (plus their
+  /// diameter times the surface's slope, from its normal) are one layer of that surface: a
+  /// pixel takes its opacity once (see CompositeDisk).
   double SurfaceLayerThickness = 2.0;
   /// Accumulated opacity at which a pixel counts as opaque.
   double OpaqueThreshold = 0.995;

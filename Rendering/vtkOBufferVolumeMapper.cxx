@@ -6,6 +6,7 @@
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
 #include "vtkFloatArray.h"
+#include "vtkSmartPointer.h"
 #include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkMatrix4x4.h"
@@ -41,6 +42,7 @@ struct vtkOBufferVolumeMapper::Internals
   vtkNew<vtkOBuffer> OBuffer;
   vtkMTimeType InputTime = 0;
   vtkDataArray* Scalars = nullptr;
+  vtkSmartPointer<vtkFloatArray> ZeroScalars; // the scalars of an O-buffer without any
   vtkDataArray* Source = nullptr;
   vtkDataArray* Gradient = nullptr; // scalar gradient magnitude per world unit, optional
   std::vector<float> Normals; // float copy of the input's "Normals", when present
@@ -137,10 +139,15 @@ bool vtkOBufferVolumeMapper::UpdateInput()
   }
   vtkOBuffer* ob = in.OBuffer;
   in.Scalars = ob->GetPointData()->GetScalars();
+  in.ZeroScalars = nullptr;
   if (!in.Scalars)
   {
-    vtkErrorMacro("The O-buffer has no point scalars to classify its samples with.");
-    return false;
+    // A surface or point cloud converted without arrays: every sample has scalar 0, so it
+    // takes its component's colour and opacity at 0 (Solid Color in ParaView).
+    in.ZeroScalars = vtkSmartPointer<vtkFloatArray>::New();
+    in.ZeroScalars->SetNumberOfValues(ob->GetNumberOfSamples());
+    in.ZeroScalars->Fill(0.0);
+    in.Scalars = in.ZeroScalars;
   }
   in.Source = this->SourceArrayName ? ob->GetPointData()->GetArray(this->SourceArrayName) : nullptr;
   in.Gradient = this->GradientMagnitudeArrayName && *this->GradientMagnitudeArrayName

@@ -8,7 +8,8 @@
  * opacity transfer functions and shading. The input is a vtkOBuffer, or a vtkPolyData that
  * carries the O-buffer arrays (what ParaView delivers).
  *
- * Each sample is classified by its scalar (the input's active point scalars) through the
+ * Each sample is classified by its scalar (the input's active point scalars; 0 for every
+ * sample when there are none, e.g. a surface converted without arrays) through the
  * transfer functions of its *component*: the value of the point array SourceArrayName
  * ("SourceId", written by vtkMergeOBuffers), 0 when there is none, up to 4 components
  * (vtkVolumeProperty's independent-component functions). So a CT and a surface merged into one
@@ -107,7 +108,9 @@ public:
 
   ///@{
   /// Footprint size relative to the projected cell: the Gaussian of volume samples has
-  /// sigma = 0.6 x VolumeFootprint cells; surface disks have radius SurfaceFootprint cells.
+  /// sigma = 0.6 x VolumeFootprint cells (default 0.75); surface disks have radius
+  /// SurfaceFootprint cells (default 1: neighbouring samples of a surface can be two cells
+  /// apart, and smaller disks leave holes between them).
   vtkSetClampMacro(VolumeFootprint, double, 0.25, 4.0);
   vtkGetMacro(VolumeFootprint, double);
   vtkSetClampMacro(SurfaceFootprint, double, 0.25, 4.0);
@@ -158,7 +161,7 @@ protected:
   char* GradientMagnitudeArrayName = nullptr;
   bool SurfaceComponent[4] = { false, false, false, false };
   double VolumeFootprint = 0.75;
-  double SurfaceFootprint = 0.8;
+  double SurfaceFootprint = 1.0;
 
   vtkIdType LastNumberOfBricks = 0;
   vtkIdType LastBricksTransparent = 0;

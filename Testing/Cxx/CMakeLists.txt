@@ -48,7 +48,7 @@ obuffer_add_gtest(TestImageDataToOBuffer
 
 obuffer_add_gtest(TestSplatMapperStability
   SOURCES TestSplatMapperStability.cxx
-  LIBRARIES OBuffer::DataModel OBuffer::Rendering VTK::FiltersSources VTK::RenderingCore
+  LIBRARIES OBuffer::DataModel OBuffer::Filters OBuffer::Rendering VTK::FiltersSources VTK::RenderingCore
     VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle
   LABELS render)
 

@@ -421,6 +421,6 @@ TEST(SplatMapperReferences, CraniumWithBoneAndSkin)
   Save(actual, "SplatCraniumBoneSkin-ours");
   const double psnr = Psnr(expected, actual);
   std::cout << "(d) PSNR against the GPU ray caster with depth peeling: " << psnr << " dB\n";
-  EXPECT_GE(psnr, 21.0); // 22.2 here: the bone and skin caps of the cut slab z-fight
+  EXPECT_GE(psnr, 22.0); // 23.0 here: the bone and skin caps of the cut slab z-fight
   ExpectBaseline(ours.Window, "SplatCraniumBoneSkin");
 }

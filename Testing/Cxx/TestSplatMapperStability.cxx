@@ -15,16 +15,19 @@
 #include "vtkPlaneSource.h"
 #include "vtkPointData.h"
 #include "vtkPolyDataMapper.h"
+#include "vtkPolyDataToOBuffer.h"
 #include "vtkProperty.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
+#include "vtkSphereSource.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -338,4 +341,58 @@ TEST(SplatMapperStability, SameImageOnOneAndTwoThreads)
   vtkSMPTools::LocalScope(vtkSMPTools::Config{ 2 }, [&]() { two = scene.Render(); });
   ASSERT_EQ(one.size(), two.size());
   EXPECT_EQ(one, two);
+}
+
+// A translucent sphere converted without any array (no scalars: every sample takes the colour
+// and opacity at 0) drawn as a surface: each pixel inside its silhouette sees two layers, the
+// front and the back, so its opacity is 1 - (1 - a)^2 however many disks overlap there.
+TEST(SplatMapperStability, TranslucentSurfaceTakesItsOpacityOncePerLayer)
+{
+  vtkNew<vtkSphereSource> source;
+  source->SetRadius(20.0);
+  source->SetThetaResolution(48);
+  source->SetPhiResolution(48);
+  vtkNew<vtkPolyDataToOBuffer> convert;
+  convert->SetInputConnection(source->GetOutputPort());
+  convert->SetResolution(64);
+  convert->Update();
+  vtkOBuffer* sphere = convert->GetOutput();
+  ASSERT_GT(sphere->GetNumberOfSamples(), 1000);
+  ASSERT_EQ(sphere->GetPointData()->GetScalars(), nullptr);
+
+  Scene scene(sphere);
+  const double a = 0.4;
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(0.0, 0.2, 0.6, 1.0);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, a);
+  scene.Property->SetColor(color);
+  scene.Property->SetScalarOpacity(opacity);
+  scene.Mapper->SetSurfaceComponent(0, true);
+  const int w = 160;
+  const double k = 1.0 / std::sqrt(3.0);
+  const std::array<std::array<double, 3>, 2> directions = { { { 0, 0, 1 }, { k, k, k } } };
+  for (const auto& direction : directions)
+  {
+    const double* d = direction.data();
+    scene.View(d, 200.0, true); // parallel scale 30: the sphere's radius is 20/30 of half the view
+    const std::vector<float> image = scene.Render();
+    ASSERT_EQ(image.size(), size_t(4 * w * w));
+    const double expected = 1.0 - (1.0 - a) * (1.0 - a);
+    double lo = 1.0, hi = 0.0;
+    for (int y = 0; y < w; ++y)
+    {
+      for (int x = 0; x < w; ++x)
+      {
+        const double r = std::hypot(x + 0.5 - w / 2.0, y + 0.5 - w / 2.0) / (w / 2.0 * 20.0 / 30.0);
+        if (r < 0.8) // inside the silhouette, away from its rim (grazing, a layer is thick)
+        {
+          lo = std::min(lo, double(image[4 * (y * w + x) + 3]));
+          hi = std::max(hi, double(image[4 * (y * w + x) + 3]));
+        }
+      }
+    }
+    EXPECT_NEAR(lo, expected, 0.02) << "direction " << d[0] << " " << d[1] << " " << d[2];
+    EXPECT_NEAR(hi, expected, 0.02) << "direction " << d[0] << " " << d[1] << " " << d[2];
+  }
 }
