@@ -537,6 +537,7 @@
 
       <DoubleVectorProperty name="CameraToWorld"
                             command="SetCameraToWorld"
+                            argument_is_array="1"
                             number_of_elements="16"
                             default_values="1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1"
                             panel_visibility="advanced">

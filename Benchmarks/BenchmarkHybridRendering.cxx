@@ -21,7 +21,7 @@
  *  3 ct_bone_translucent: the same with the bone at opacity 0.3. Ours; the GPU ray caster with
  *                  dual depth peeling for volumes and the bone as a translucent actor (reference).
  *  4 surface:      a surface-only O-buffer of about 1M samples (stanford-bunny.obj subdivided
- *                  twice, 1,111,216 triangles, uniform at 1024^3, 8 bits). Ours; vtkPointGaussianMapper
+ *                  twice, 1,111,216 triangles, uniform at 512^3, 8 bits). Ours; vtkPointGaussianMapper
  *                  on the decoded sample positions (splat radius = our disk, opaque).
  *  5 lut:          lookup-table warping on and off, on case 1 and case 4.
  *  6 skipping:     the whole CT converted (no voxel dropped), a transfer function whose opacity
@@ -212,13 +212,14 @@ struct Timing
   std::string Method;
   double Median = 0, Min = 0;
   std::vector<double> Frames;
+  std::vector<double> SplatFrames; // ours: the part of each frame spent splatting
   vtkSmartPointer<vtkUnsignedCharArray> FirstView;
   double PsnrToReference = -1; // < 0: not measured
   std::string Extra;           // more JSON members, each ", \"k\": v"
 };
 
 /// A warm-up orbit, then the timed one; the first view's image kept.
-Timing Orbit(const std::string& method, Scene& scene)
+Timing Orbit(const std::string& method, Scene& scene, vtkOBufferVolumeMapper* ours = nullptr)
 {
   Timing t;
   t.Method = method;
@@ -239,12 +240,21 @@ Timing Orbit(const std::string& method, Scene& scene)
     scene.Window->Render();
     scene.Window->WaitForCompletion();
     t.Frames.push_back(Seconds(start));
+    if (ours)
+    {
+      t.SplatFrames.push_back(ours->GetLastSplatTime());
+    }
   }
   std::vector<double> sorted = t.Frames;
   std::sort(sorted.begin(), sorted.end());
   t.Median = Views % 2 ? sorted[Views / 2] : 0.5 * (sorted[Views / 2 - 1] + sorted[Views / 2]);
   t.Min = sorted.front();
-  std::cerr << "  " << method << ": median " << t.Median << " s\n";
+  std::cerr << "  " << method << ": median " << t.Median << " s";
+  if (ours != nullptr)
+  {
+    std::cerr << " (splatting " << ours->GetLastSplatTime() << " s in the last)";
+  }
+  std::cerr << "\n";
   return t;
 }
 
@@ -258,6 +268,12 @@ std::string Json(const Timing& t)
     o << (i ? ", " : "") << t.Frames[i];
   }
   o << "]";
+  if (!t.SplatFrames.empty())
+  {
+    std::vector<double> sorted = t.SplatFrames;
+    std::sort(sorted.begin(), sorted.end());
+    o << ", \"median_splat_s\": " << sorted[sorted.size() / 2];
+  }
   if (t.PsnrToReference >= 0)
   {
     o << ", \"psnr_db\": " << t.PsnrToReference;
@@ -333,7 +349,7 @@ struct Ours
   }
   Timing Run(const std::string& method)
   {
-    Timing t = Orbit(method, this->View);
+    Timing t = Orbit(method, this->View, this->Mapper);
     t.Extra = Stats(this->Mapper);
     return t;
   }
@@ -516,13 +532,13 @@ int main(int argc, char* argv[])
     subdivide->SetNumberOfSubdivisions(2);
     vtkNew<vtkPolyDataToOBuffer> convert;
     convert->SetInputConnection(subdivide->GetOutputPort());
-    convert->SetResolution(1024);
+    convert->SetResolution(512);
     convert->SetBitsPerAxis(8);
     convert->Update();
     vtkOBuffer* surface = convert->GetOutput();
     double sb[6];
     surface->GetBounds(sb);
-    Case c{ "surface", "", "stanford-bunny.obj subdivided twice, uniform 1024^3, 8 bits" };
+    Case c{ "surface", "", "stanford-bunny.obj subdivided twice, uniform 512^3, 8 bits" };
     c.Samples = surface->GetNumberOfSamples();
     vtkNew<vtkVolumeProperty> property;
     SurfaceFunctions(property, 0, 0.9, 0.8, 0.6, 1.0);

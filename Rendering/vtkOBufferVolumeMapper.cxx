@@ -25,6 +25,7 @@
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -505,11 +506,14 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   in.ImageSize[0] = width;
   in.ImageSize[1] = height;
   obuffer::SplatStatistics stats;
+  const auto splatStart = std::chrono::steady_clock::now();
   if (!obuffer::RenderSplats(input, view, options, in.Image.data(), &stats))
   {
     vtkErrorMacro("The O-buffer's arrays are incomplete.");
     return;
   }
+  this->LastSplatTime =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - splatStart).count();
   this->LastNumberOfBricks = stats.Bricks;
   this->LastBricksTransparent = stats.BricksInvisible;
   this->LastBricksCulled = stats.BricksCulled;

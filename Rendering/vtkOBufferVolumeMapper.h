@@ -126,6 +126,9 @@ public:
   vtkGetMacro(LastBricksOccluded, vtkIdType);
   vtkGetMacro(LastSamplesWarped, vtkIdType);
   vtkGetMacro(LastSamplesSplatted, vtkIdType);
+  /// Seconds the last frame spent splatting (the rest of Render: classification when the
+  /// transfer functions changed, the depth-buffer read, drawing the image).
+  vtkGetMacro(LastSplatTime, double);
   ///@}
 
   /// The premultiplied RGBA image of the last render (width x height x 4, bottom row first).
@@ -169,6 +172,7 @@ protected:
   vtkIdType LastBricksOccluded = 0;
   vtkIdType LastSamplesWarped = 0;
   vtkIdType LastSamplesSplatted = 0;
+  double LastSplatTime = 0.0;
 
   struct Internals;
   std::unique_ptr<Internals> Internal;
