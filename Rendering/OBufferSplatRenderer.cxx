@@ -71,6 +71,21 @@ void AxisOrder(std::int64_t g0, int edge, bool parallel, double e, double d, int
   });
 }
 
+/// floor and ceil to int without a libm call (x86-64's baseline, SSE2, has no rounding
+/// instruction, and these run several times per sample); clamped to +-2e9 first.
+inline int FloorToInt(double x)
+{
+  x = std::max(-2e9, std::min(2e9, x));
+  const int i = static_cast<int>(x);
+  return i - (x < i);
+}
+inline int CeilToInt(double x)
+{
+  x = std::max(-2e9, std::min(2e9, x));
+  const int i = static_cast<int>(x);
+  return i + (x > i);
+}
+
 /// A splat's footprint in pixels: A dx^2 + 2 B dx dy + C dy^2 <= 1 about its centre.
 struct Ellipse
 {
@@ -151,6 +166,18 @@ public:
     for (int a = 0; a < 3; ++a)
     {
       this->EyeGrid[a] = (cam.Eye[a] - g.Origin[a]) / g.Spacing[a];
+    }
+    // Specular term per material over n.l in ShadeSteps steps: pow per sample costs more than
+    // the rest of the sample's setup.
+    this->SpecularTable.resize(static_cast<size_t>(std::max(0, in.NumberOfMaterials)));
+    for (int k = 0; k < in.NumberOfMaterials; ++k)
+    {
+      auto& table = this->SpecularTable[static_cast<size_t>(k)];
+      for (int q = 0; q <= ShadeSteps; ++q)
+      {
+        table[static_cast<size_t>(q)] = in.Materials[k].Specular *
+          std::pow(static_cast<double>(q) / ShadeSteps, in.Materials[k].SpecularPower);
+      }
     }
   }
 
@@ -466,10 +493,10 @@ public:
       radius = std::min(31.0, 2.0 * sigma);
       normalization = std::min(1.0, cell * cell / (2.0 * 3.14159265358979 * sigma2));
     }
-    const int py0 = std::max(y0, static_cast<int>(std::ceil(sy - radius)));
-    const int py1 = std::min(y1 - 1, static_cast<int>(std::floor(sy + radius)));
-    const int px0 = std::max(0, static_cast<int>(std::ceil(sx - radius)));
-    const int px1 = std::min(this->Cam.Width - 1, static_cast<int>(std::floor(sx + radius)));
+    const int py0 = std::max(y0, CeilToInt(sy - radius));
+    const int py1 = std::min(y1 - 1, FloorToInt(sy + radius));
+    const int px0 = std::max(0, CeilToInt(sx - radius));
+    const int px1 = std::min(this->Cam.Width - 1, FloorToInt(sx + radius));
     if (py0 > py1 || px0 > px1)
     {
       return;
@@ -483,7 +510,8 @@ public:
       const double ndl = std::fabs(n[0] * this->Cam.Light[0] + n[1] * this->Cam.Light[1] +
         n[2] * this->Cam.Light[2]);
       const double diffuse = mat.Ambient + mat.Diffuse * ndl;
-      const double specular = mat.Specular * std::pow(ndl, mat.SpecularPower);
+      const double specular =
+        this->SpecularTable[static_cast<size_t>(m)][static_cast<size_t>(std::min(1.0, ndl) * ShadeSteps + 0.5)];
       for (float& v : rgb)
       {
         v = static_cast<float>(std::min(1.0, v * diffuse + specular));
@@ -494,7 +522,7 @@ public:
       // Overlapping disks of one surface differ in depth by up to their diameter times the
       // slope of the surface against the view (clamped at 76 degrees; no normal: face-on).
       double thickness = this->Opt.SurfaceLayerThickness;
-      if (this->In.Normal)
+      if (this->In.Normal && alpha < this->Threshold) // an opaque disk ends the pixel anyway
       {
         const float* n = this->In.Normal + 3 * i;
         const double cosine = std::max(0.25, std::fabs(n[0] * this->Cam.Direction[0] +
@@ -506,7 +534,7 @@ public:
       // silhouette the splats do not spill past the surface's outline.
       Ellipse e;
       e.A = e.C = 1.0 / (radius * radius);
-      if (this->In.Normal)
+      if (this->In.Normal && radius > 1.5) // a splat of a pixel or two has no shape to speak of
       {
         const float* n = this->In.Normal + 3 * i;
         const double* w = this->Cam.WorldToClip;
@@ -554,28 +582,48 @@ public:
     int px1, int py0, int py1, float depth, float alpha, const float rgb[3],
     std::int64_t& open) const
   {
+    if (this->Cam.Depth)
+    {
+      this->CompositeGaussianRows<true>(
+        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, open);
+    }
+    else
+    {
+      this->CompositeGaussianRows<false>(
+        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, open);
+    }
+  }
+
+  /// The pixel loop, without the depth test when no opaque geometry is drawn.
+  template <bool DepthTest>
+  void CompositeGaussianRows(double sx, double sy, double sigma2, double normalization, int px0,
+    int px1, int py0, int py1, float depth, float alpha, const float rgb[3],
+    std::int64_t& open) const
+  {
     float gx[64];
     const int nx = std::min(64, px1 - px0 + 1);
+    const double inverse = 1.0 / sigma2;
     for (int k = 0; k < nx; ++k)
     {
       const double dx = px0 + k - sx;
-      gx[k] = Gauss(dx * dx / sigma2);
+      gx[k] = Gauss(dx * dx * inverse);
     }
     const float scale = static_cast<float>(alpha * normalization);
     const int width = this->Cam.Width;
     for (int py = py0; py <= py1; ++py)
     {
       const double dy = py - sy;
-      const float gy = scale * Gauss(dy * dy / sigma2);
+      const float gy = scale * Gauss(dy * dy * inverse);
       if (gy < 1e-4f)
       {
         continue;
       }
-      float* pixel = this->Image + 4 * (static_cast<std::int64_t>(py) * width + px0);
-      const float* z = this->Cam.Depth ? this->Cam.Depth + static_cast<std::int64_t>(py) * width + px0 : nullptr;
+      const std::int64_t first = static_cast<std::int64_t>(py) * width + px0;
+      float* pixel = this->Image + 4 * first;
+      const float* z = DepthTest ? this->Cam.Depth + first : nullptr;
       for (int k = 0; k < nx; ++k, pixel += 4)
       {
-        if (pixel[3] >= this->Threshold || (z && depth >= z[k]))
+        if (pixel[3] >= this->Threshold || (DepthTest && depth >= z[k]))
         {
           continue;
         }
@@ -614,8 +662,8 @@ public:
       }
       const double root = std::sqrt(discriminant);
       const double mid = -e.B * dy / e.A;
-      const int a0 = std::max(px0, static_cast<int>(std::ceil(sx + mid - root / e.A)));
-      const int a1 = std::min(px1, static_cast<int>(std::floor(sx + mid + root / e.A)));
+      const int a0 = std::max(px0, CeilToInt(sx + mid - root / e.A));
+      const int a1 = std::min(px1, FloorToInt(sx + mid + root / e.A));
       const std::int64_t first = static_cast<std::int64_t>(py) * width;
       float* pixel = this->Image + 4 * (first + a0);
       const float* z = this->Cam.Depth ? this->Cam.Depth + first : nullptr;
@@ -661,6 +709,8 @@ private:
   mutable std::vector<float> LayerDepth;
   mutable std::vector<std::uint8_t> LayerMaterial;
   double LayerScale = 0.0; // clip w (or z) per cell along the view
+  static constexpr int ShadeSteps = 1024;
+  std::vector<std::array<double, ShadeSteps + 1>> SpecularTable; // [material][n.l step]
 };
 } // namespace
 
@@ -678,16 +728,52 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
   SplatStatistics stats;
   Renderer renderer(input, camera, options, rgba);
   renderer.PrepareBricks(stats);
-  // Horizontal strips of the image, a fixed number (not one per thread): each composites the
-  // bricks that touch it in the same front-to-back order.
-  const int strips = std::max(1, std::min(camera.Height, 4 * std::max(1, vtkSMPTools::GetEstimatedNumberOfThreads() / 2)));
+  // Horizontal strips of the image, one per thread, each compositing every brick that touches
+  // it in the same front-to-back order (so the image does not depend on where strips end). A
+  // brick touching two strips is warped by both, so few strips are best; their bounds are put
+  // at equal shares of the work, estimated as each brick's samples spread over its rows.
+  const int height = camera.Height;
+  std::vector<double> rowWork(static_cast<size_t>(height) + 1, 0.0);
+  for (const FrameBrick& fb : renderer.Bricks)
+  {
+    const int r0 = std::max(0, fb.YMin), r1 = std::min(height - 1, fb.YMax);
+    if (r0 > r1)
+    {
+      continue;
+    }
+    const double n = static_cast<double>(input.BrickStarts[fb.Index + 1] - input.BrickStarts[fb.Index]);
+    const double perRow = (n + 64.0) / (r1 - r0 + 1); // + the brick's own traversal
+    rowWork[static_cast<size_t>(r0)] += perRow;
+    rowWork[static_cast<size_t>(r1) + 1] -= perRow;
+  }
+  double total = 0.0, running = 0.0;
+  for (int y = 0; y < height; ++y)
+  {
+    running += rowWork[static_cast<size_t>(y)];
+    rowWork[static_cast<size_t>(y)] = running; // the work of row y
+    total += running;
+  }
+  const int strips = std::max(1, std::min(height, vtkSMPTools::GetEstimatedNumberOfThreads()));
+  std::vector<int> bounds(static_cast<size_t>(strips) + 1, height);
+  bounds[0] = 0;
+  double done = 0.0;
+  for (int y = 0, s = 1; y < height && s < strips; ++y)
+  {
+    done += rowWork[static_cast<size_t>(y)];
+    while (s < strips && done >= total * s / strips)
+    {
+      bounds[static_cast<size_t>(s++)] = y + 1;
+    }
+  }
   std::vector<SplatStatistics> stripStats(static_cast<size_t>(strips));
   vtkSMPTools::For(0, strips, 1, [&](int s0, int s1) {
     for (int s = s0; s < s1; ++s)
     {
-      const int y0 = static_cast<int>(static_cast<std::int64_t>(camera.Height) * s / strips);
-      const int y1 = static_cast<int>(static_cast<std::int64_t>(camera.Height) * (s + 1) / strips);
-      renderer.RenderStrip(y0, y1, stripStats[static_cast<size_t>(s)]);
+      const int y0 = bounds[static_cast<size_t>(s)], y1 = bounds[static_cast<size_t>(s) + 1];
+      if (y0 < y1)
+      {
+        renderer.RenderStrip(y0, y1, stripStats[static_cast<size_t>(s)]);
+      }
     }
   });
   for (const SplatStatistics& s : stripStats)

@@ -21,8 +21,9 @@
  *   visited; bricks outside the view frustum are culled; a pixel stops accumulating once it is
  *   opaque (early termination), and a strip of the image stops when all its pixels are.
  * - The depth buffer of the opaque geometry already drawn is respected per pixel.
- * - Threads work on horizontal strips of the image, each compositing every brick that covers
- *   it in the same order, so the image does not depend on the number of threads.
+ * - Threads work on horizontal strips of the image (one per thread, bounds at equal shares of
+ *   the estimated work), each compositing every brick that covers it in the same order, so
+ *   the image does not depend on the number of threads.
  */
 #ifndef OBufferSplatRenderer_h
 #define OBufferSplatRenderer_h

@@ -15,6 +15,7 @@
 #include "vtkOpenGLRayCastImageDisplayHelper.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
+#include "vtkPropCollection.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkSMPTools.h"
@@ -447,13 +448,24 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   view.Width = width;
   view.Height = height;
   in.Depth.clear();
-  if (this->IntermixIntersectingGeometry)
+  // Only geometry drawn before the volumes can be in the depth buffer: with nothing but
+  // volumes in the renderer, skip reading it back (a round trip through the GL driver).
+  bool geometry = false;
+  vtkPropCollection* props = renderer->GetViewProps();
+  vtkCollectionSimpleIterator it;
+  props->InitTraversal(it);
+  while (vtkProp* prop = props->GetNextProp(it))
+  {
+    geometry = geometry || (prop->GetVisibility() && !vtkVolume::SafeDownCast(prop));
+  }
+  if (this->IntermixIntersectingGeometry && geometry)
   {
     in.Depth.resize(static_cast<size_t>(width) * height);
     if (renderer->GetRenderWindow()->GetZbufferData(
-          x0, y0, x0 + width - 1, y0 + height - 1, in.Depth.data()) != VTK_ERROR)
+          x0, y0, x0 + width - 1, y0 + height - 1, in.Depth.data()) != VTK_ERROR &&
+      std::any_of(in.Depth.begin(), in.Depth.end(), [](float z) { return z < 1.0f; }))
     {
-      view.Depth = in.Depth.data();
+      view.Depth = in.Depth.data(); // (all at the far plane: nothing to test against)
     }
     else
     {
