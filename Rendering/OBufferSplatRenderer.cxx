@@ -49,6 +49,7 @@ struct FrameBrick
   std::int64_t Index;
   double SortKey;
   int YMin, YMax; // screen rows it may touch
+  int XMin, XMax; // and columns
   std::int64_t Corner[3];
 };
 
@@ -270,13 +271,18 @@ public:
           fb.YMin = static_cast<int>(std::max(0.0, std::floor(ymin - margin)));
           fb.YMax = static_cast<int>(
             std::min(static_cast<double>(this->Cam.Height - 1), std::ceil(ymax + margin)));
+          fb.XMin = static_cast<int>(std::max(0.0, std::floor(xmin - margin)));
+          fb.XMax = static_cast<int>(
+            std::min(static_cast<double>(this->Cam.Width - 1), std::ceil(xmax + margin)));
         }
         else
         {
           fb.YMin = 0; // crosses the eye plane: anything can happen on screen
           fb.YMax = this->Cam.Height - 1;
+          fb.XMin = 0;
+          fb.XMax = this->Cam.Width - 1;
         }
-        if (fb.YMin > fb.YMax)
+        if (fb.YMin > fb.YMax || fb.XMin > fb.XMax)
         {
           reason[static_cast<size_t>(b)] = 2;
           continue;
@@ -311,11 +317,58 @@ public:
     return std::max(this->Opt.VolumeFootprint * 1.2, this->Opt.SurfaceFootprint);
   }
 
+  /// A strip's rows and what of them is still open: pixels not yet opaque, in all and per
+  /// tile of TileSize x TileSize pixels (rows counted from the strip's first), so that a brick
+  /// whose rectangle is opaque already is not visited (early termination by region).
+  struct StripState
+  {
+    int Y0 = 0, Y1 = 0, TilesPerRow = 0;
+    std::int64_t Open = 0;
+    std::vector<int> TileOpen;
+    void Opaque(int px, int py)
+    {
+      --this->Open;
+      --this->TileOpen[static_cast<size_t>(((py - this->Y0) / TileSize) * this->TilesPerRow + px / TileSize)];
+    }
+    bool Covered(const FrameBrick& fb) const
+    {
+      const int r0 = (std::max(fb.YMin, this->Y0) - this->Y0) / TileSize;
+      const int r1 = (std::min(fb.YMax, this->Y1 - 1) - this->Y0) / TileSize;
+      for (int r = r0; r <= r1; ++r)
+      {
+        for (int t = fb.XMin / TileSize; t <= fb.XMax / TileSize; ++t)
+        {
+          if (this->TileOpen[static_cast<size_t>(r * this->TilesPerRow + t)] > 0)
+          {
+            return false;
+          }
+        }
+      }
+      return true;
+    }
+  };
+  static constexpr int TileSize = 16;
+
   /// Composite every brick that touches rows [y0, y1).
   void RenderStrip(int y0, int y1, SplatStatistics& stats) const
   {
     const int width = this->Cam.Width;
-    std::int64_t open = static_cast<std::int64_t>(y1 - y0) * width; // pixels not yet opaque
+    StripState strip;
+    strip.Y0 = y0;
+    strip.Y1 = y1;
+    strip.Open = static_cast<std::int64_t>(y1 - y0) * width;
+    strip.TilesPerRow = (width + TileSize - 1) / TileSize;
+    const int tileRows = (y1 - y0 + TileSize - 1) / TileSize;
+    strip.TileOpen.resize(static_cast<size_t>(tileRows) * strip.TilesPerRow);
+    for (int r = 0; r < tileRows; ++r)
+    {
+      const int rows = std::min(TileSize, y1 - y0 - r * TileSize);
+      for (int t = 0; t < strip.TilesPerRow; ++t)
+      {
+        strip.TileOpen[static_cast<size_t>(r * strip.TilesPerRow + t)] =
+          rows * std::min(TileSize, width - t * TileSize);
+      }
+    }
     std::vector<std::int64_t> rowStart;
     for (const FrameBrick& fb : this->Bricks)
     {
@@ -323,17 +376,17 @@ public:
       {
         continue;
       }
-      if (this->Opt.EarlyTermination && open <= 0)
+      if (this->Opt.EarlyTermination && (strip.Open <= 0 || strip.Covered(fb)))
       {
         ++stats.BricksOccluded;
         continue;
       }
-      this->RenderBrick(fb, y0, y1, rowStart, open, stats);
+      this->RenderBrick(fb, y0, y1, rowStart, strip, stats);
     }
   }
 
   void RenderBrick(const FrameBrick& fb, int y0, int y1, std::vector<std::int64_t>& rowStart,
-    std::int64_t& open, SplatStatistics& stats) const
+    StripState& strip, SplatStatistics& stats) const
   {
     const Grid& g = this->In.BaseGrid;
     const int edge = static_cast<int>(g.BrickEdge());
@@ -400,8 +453,8 @@ public:
             const double dr = static_cast<double>(this->In.LocalIndex[right] & (edge - 1)) - ex;
             i = dl <= dr ? left-- : right++;
           }
-          this->Splat(i, fb, start, z, y, y0, y1, open, stats);
-          if (this->Opt.EarlyTermination && open <= 0)
+          this->Splat(i, fb, start, z, y, y0, y1, strip, stats);
+          if (this->Opt.EarlyTermination && strip.Open <= 0)
           {
             return;
           }
@@ -412,7 +465,7 @@ public:
 
   /// Warp one sample and composite its footprint into rows [y0, y1).
   void Splat(std::int64_t i, const FrameBrick& fb, const Vec4& brickStart, int z, int y, int y0,
-    int y1, std::int64_t& open, SplatStatistics& stats) const
+    int y1, StripState& strip, SplatStatistics& stats) const
   {
     const float alpha = this->In.Opacity[i];
     if (!(alpha > 0.0f))
@@ -557,12 +610,12 @@ public:
       const float layer = static_cast<float>(this->Cam.Parallel ? c[2] : c[3]);
       this->CompositeDisk(sx, sy, e, px0, px1, py0, py1, depth, layer,
         static_cast<float>(thickness * this->LayerScale), static_cast<std::uint8_t>(m + 1), alpha,
-        rgb, open);
+        rgb, strip);
     }
     else
     {
       this->CompositeGaussian(
-        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, open);
+        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, strip);
     }
   }
 
@@ -580,17 +633,17 @@ public:
   /// A Gaussian footprint: separable, so one exp table lookup per row and per column.
   void CompositeGaussian(double sx, double sy, double sigma2, double normalization, int px0,
     int px1, int py0, int py1, float depth, float alpha, const float rgb[3],
-    std::int64_t& open) const
+    StripState& strip) const
   {
     if (this->Cam.Depth)
     {
       this->CompositeGaussianRows<true>(
-        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, open);
+        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, strip);
     }
     else
     {
       this->CompositeGaussianRows<false>(
-        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, open);
+        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, strip);
     }
   }
 
@@ -598,7 +651,7 @@ public:
   template <bool DepthTest>
   void CompositeGaussianRows(double sx, double sy, double sigma2, double normalization, int px0,
     int px1, int py0, int py1, float depth, float alpha, const float rgb[3],
-    std::int64_t& open) const
+    StripState& strip) const
   {
     float gx[64];
     const int nx = std::min(64, px1 - px0 + 1);
@@ -630,7 +683,7 @@ public:
         const float a = std::min(1.0f, gy * gx[k]);
         if (this->Over(pixel, a, rgb) && this->Opt.EarlyTermination)
         {
-          --open;
+          strip.Opaque(px0 + k, py);
         }
       }
     }
@@ -648,7 +701,7 @@ public:
    */
   void CompositeDisk(double sx, double sy, const Ellipse& e, int px0, int px1, int py0, int py1,
     float depth, float layer, float tolerance, std::uint8_t material, float alpha,
-    const float rgb[3], std::int64_t& open) const
+    const float rgb[3], StripState& strip) const
   {
     const int width = this->Cam.Width;
     for (int py = py0; py <= py1; ++py)
@@ -685,7 +738,7 @@ public:
         }
         if (this->Over(pixel, alpha, rgb) && this->Opt.EarlyTermination)
         {
-          --open;
+          strip.Opaque(px, py);
         }
       }
     }
@@ -728,10 +781,11 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
   SplatStatistics stats;
   Renderer renderer(input, camera, options, rgba);
   renderer.PrepareBricks(stats);
-  // Horizontal strips of the image, one per thread, each compositing every brick that touches
+  // Horizontal strips of the image, two per thread, each compositing every brick that touches
   // it in the same front-to-back order (so the image does not depend on where strips end). A
   // brick touching two strips is warped by both, so few strips are best; their bounds are put
-  // at equal shares of the work, estimated as each brick's samples spread over its rows.
+  // at equal shares of the work, estimated as each brick's samples spread over its rows. (One
+  // per thread leaves the whole frame to the caller whenever a worker wakes up late.)
   const int height = camera.Height;
   std::vector<double> rowWork(static_cast<size_t>(height) + 1, 0.0);
   for (const FrameBrick& fb : renderer.Bricks)
@@ -753,7 +807,7 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
     rowWork[static_cast<size_t>(y)] = running; // the work of row y
     total += running;
   }
-  const int strips = std::max(1, std::min(height, vtkSMPTools::GetEstimatedNumberOfThreads()));
+  const int strips = std::max(1, std::min(height, 2 * vtkSMPTools::GetEstimatedNumberOfThreads()));
   std::vector<int> bounds(static_cast<size_t>(strips) + 1, height);
   bounds[0] = 0;
   double done = 0.0;

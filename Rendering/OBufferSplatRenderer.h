@@ -19,9 +19,10 @@
  *   opacity once per pixel however many of its disks overlap there (a per-pixel layer memory).
  * - Skipping: bricks marked invisible (transparent for the transfer function) are never
  *   visited; bricks outside the view frustum are culled; a pixel stops accumulating once it is
- *   opaque (early termination), and a strip of the image stops when all its pixels are.
+ *   opaque (early termination), a brick is not visited when the 16 x 16-pixel tiles its
+ *   rectangle covers are all opaque, and a strip of the image stops when all its pixels are.
  * - The depth buffer of the opaque geometry already drawn is respected per pixel.
- * - Threads work on horizontal strips of the image (one per thread, bounds at equal shares of
+ * - Threads work on horizontal strips of the image (two per thread, bounds at equal shares of
  *   the estimated work), each compositing every brick that covers it in the same order, so
  *   the image does not depend on the number of threads.
  */

@@ -396,3 +396,37 @@ TEST(SplatMapperStability, TranslucentSurfaceTakesItsOpacityOncePerLayer)
     EXPECT_NEAR(hi, expected, 0.02) << "direction " << d[0] << " " << d[1] << " " << d[2];
   }
 }
+
+// An opaque surface hides its back half: early termination by 16 x 16-pixel tiles leaves out
+// the bricks behind the opaque front, without changing the image.
+TEST(SplatMapperStability, OpaqueFrontHidesTheBricksBehindIt)
+{
+  vtkNew<vtkSphereSource> source;
+  source->SetRadius(20.0);
+  source->SetThetaResolution(64);
+  source->SetPhiResolution(64);
+  vtkNew<vtkPolyDataToOBuffer> convert;
+  convert->SetInputConnection(source->GetOutputPort());
+  convert->SetResolution(128);
+  convert->Update();
+  Scene scene(convert->GetOutput());
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(0.0, 0.9, 0.8, 0.6);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, 1.0);
+  scene.Property->SetColor(color);
+  scene.Property->SetScalarOpacity(opacity);
+  scene.Property->ShadeOn();
+  scene.Mapper->SetSurfaceComponent(0, true);
+  scene.Window->SetSize(320, 320);
+  const double d[3] = { 0.3, 0.5, 0.81 };
+  scene.View(d, 90.0);
+  const auto skipping = scene.Render();
+  const vtkIdType warped = scene.Mapper->GetLastSamplesWarped();
+  EXPECT_GT(scene.Mapper->GetLastBricksOccluded(), 0);
+  scene.Mapper->EarlyTerminationOff();
+  const auto all = scene.Render();
+  EXPECT_EQ(scene.Mapper->GetLastBricksOccluded(), 0);
+  EXPECT_LT(warped, 0.8 * scene.Mapper->GetLastSamplesWarped());
+  EXPECT_GT(Psnr(all, skipping), 60.0);
+}

@@ -1,0 +1,124 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""Plot and tabulate the hybrid-rendering benchmark (run with /usr/bin/python3).
+
+    plot_rendering.py OUT_DIR [JSON]
+
+reads OUT_DIR/rendering.json (or the JSON given) and writes into OUT_DIR:
+  rendering.png       frame time (median over the orbit) against image error (PSNR against the
+                      case's reference, higher is better) for every method of cases 1-3, and the
+                      frame times of cases 4-6 as bars
+  rendering_table.md  the numbers as Markdown tables, with the ratios the issue asks for
+Every number comes from the JSON.
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+out = sys.argv[1] if len(sys.argv) > 1 else "out/benchmarks"
+path = sys.argv[2] if len(sys.argv) > 2 else os.path.join(out, "rendering.json")
+with open(path) as f:
+    data = json.load(f)
+cases = {c["case"]: c for c in data["cases"]}
+
+
+def method(case, name):
+    for m in cases.get(case, {}).get("methods", []):
+        if m["method"] == name:
+            return m
+    return None
+
+
+fig, axes = plt.subplots(1, 2, figsize=(13, 5))
+ax = axes[0]
+markers = {"ct": "o", "ct_bone": "s", "ct_bone_translucent": "^"}
+for name in ("ct", "ct_bone", "ct_bone_translucent"):
+    if name not in cases:
+        continue
+    for m in cases[name]["methods"]:
+        if "psnr_db" not in m or m["psnr_db"] >= 100:  # the reference itself
+            continue
+        ours = m["method"].startswith("obuffer")
+        ax.scatter(m["median_s"] * 1000, m["psnr_db"], marker=markers[name], s=70,
+                   color="tab:blue" if ours else "tab:red")
+        ax.annotate("%s: %s" % (name, m["method"]), (m["median_s"] * 1000, m["psnr_db"]),
+                    fontsize=7, xytext=(4, 3), textcoords="offset points")
+    ref = cases[name]["reference"]
+    r = method(name, ref)
+    if r:
+        ax.axvline(r["median_s"] * 1000, color="0.8", linestyle=":", linewidth=1)
+ax.set_xscale("log")
+ax.set_xlabel("median frame time over the orbit (ms, log)")
+ax.set_ylabel("PSNR against the case's reference (dB)")
+ax.set_title("Cases 1-3: time against error (blue: ours, red: VTK)\n"
+             "dotted: the references' own times")
+ax.grid(True, which="both", alpha=0.3)
+
+ax = axes[1]
+bars = []
+for case, names in (("surface", ("obuffer_splats", "point_gaussian")),
+                    ("lut", ("ct_lut_on", "ct_lut_off", "surface_lut_on", "surface_lut_off")),
+                    ("skipping", ("skipping_on", "skipping_off"))):
+    for n in names:
+        m = method(case, n)
+        if m:
+            bars.append(("%s\n%s" % (case, n), m["median_s"] * 1000))
+if bars:
+    ax.bar(range(len(bars)), [b[1] for b in bars],
+           color=["tab:blue" if "point_gaussian" not in b[0] else "tab:red" for b in bars])
+    ax.set_xticks(range(len(bars)))
+    ax.set_xticklabels([b[0] for b in bars], fontsize=7, rotation=30, ha="right")
+ax.set_ylabel("median frame time (ms)")
+ax.set_title("Cases 4-6: surface splats, lookup tables, brick skipping")
+ax.grid(True, axis="y", alpha=0.3)
+fig.suptitle("vtkOBufferVolumeMapper, %dx%d, %d views, %d threads (%s)"
+             % (data["size"], data["size"], data["views"], data["threads"], data["smp_backend"]))
+fig.tight_layout()
+fig.savefig(os.path.join(out, "rendering.png"), dpi=110)
+
+lines = ["| case | samples | method | median frame (ms) | min (ms) | splatting (ms) | PSNR (dB) |",
+         "|---|---:|---|---:|---:|---:|---:|"]
+for c in data["cases"]:
+    for m in c["methods"]:
+        lines.append("| %s | %s | %s | %.1f | %.1f | %s | %s |" % (
+            c["case"], "{:,}".format(c["samples"]) if c["samples"] else "", m["method"],
+            m["median_s"] * 1000, m["min_s"] * 1000,
+            "%.1f" % (m["median_splat_s"] * 1000) if "median_splat_s" in m else "",
+            "%.1f" % m["psnr_db"] if "psnr_db" in m and m["psnr_db"] < 100 else
+            ("reference" if "psnr_db" in m else "")))
+
+
+def ratio(a, b):
+    return "%.2f" % (a["median_s"] / b["median_s"]) if a and b else "n/a"
+
+
+lines += ["", "| ratio | value | target |", "|---|---:|---|"]
+o, fp = method("ct", "obuffer_splats"), method("ct", "fixed_point")
+lines.append("| (1) ours / FixedPoint, CT | %s | <= 1 at PSNR >= 28 dB |" % ratio(o, fp))
+lines.append("| (1) ours / FixedPoint at sample distance 0.25, CT | %s | |"
+             % ratio(o, method("ct", "fixed_point_sd0.25")))
+lines.append("| (1) ours / GPU ray caster, CT | %s | |" % ratio(o, method("ct", "gpu_ray_cast")))
+o2 = method("ct_bone", "obuffer_splats")
+lines.append("| (2) ours, CT + opaque bone (ms) | %.1f | <= 100 |" % (o2["median_s"] * 1000 if o2 else -1))
+lines.append("| (2) ours / FixedPoint + actor | %s | |" % ratio(o2, method("ct_bone", "fixed_point_actor")))
+o3 = method("ct_bone_translucent", "obuffer_splats")
+lines.append("| (3) ours, CT + translucent bone (ms) | %.1f | <= 100 |" % (o3["median_s"] * 1000 if o3 else -1))
+lines.append("| (3) ours / GPU ray caster with depth peeling | %s | |"
+             % ratio(o3, method("ct_bone_translucent", "gpu_ray_cast_depth_peeling")))
+o4, pg = method("surface", "obuffer_splats"), method("surface", "point_gaussian")
+lines.append("| (4) ours, surface (ms) | %.1f | <= 33 |" % (o4["median_s"] * 1000 if o4 else -1))
+lines.append("| (4) vtkPointGaussianMapper / ours | %s | > 10 |" % ratio(pg, o4))
+lines.append("| (5) LUT off / on, CT | %s | >= 1.25 |"
+             % ratio(method("lut", "ct_lut_off"), method("lut", "ct_lut_on")))
+lines.append("| (5) LUT off / on, surface | %s | >= 1.25 |"
+             % ratio(method("lut", "surface_lut_off"), method("lut", "surface_lut_on")))
+lines.append("| (6) skipping off / on | %s | >= 4 |"
+             % ratio(method("skipping", "skipping_off"), method("skipping", "skipping_on")))
+with open(os.path.join(out, "rendering_table.md"), "w") as f:
+    f.write("\n".join(lines) + "\n")
+print("wrote %s and %s" % (os.path.join(out, "rendering.png"), os.path.join(out, "rendering_table.md")))
