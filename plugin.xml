@@ -613,8 +613,9 @@
 
       <Hints>
         <ShowInMenu category="O-Buffer" />
-        <!-- As for Mesh To O-Buffer: samples have no cells; O-Buffer Splats replaces this. -->
-        <RepresentationType view="RenderView" type="Point Gaussian" />
+        <!-- As for Mesh To O-Buffer: splatted by vtkOBufferVolumeMapper (a CT's samples carry
+             GradientMagnitude, so they are drawn as a volume). -->
+        <RepresentationType view="RenderView" type="O-Buffer Splats" />
       </Hints>
     </SourceProxy>
 

@@ -64,6 +64,8 @@
 #include "vtkWindowToImageFilter.h"
 #include "vtkXMLPolyDataReader.h"
 
+#include "OBufferCraniumScene.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -82,59 +84,13 @@ namespace
 int Size = 512;
 int Views = 12;
 
-vtkSmartPointer<vtkImageData> Cranium()
-{
-  vtkNew<vtkMetaImageReader> reader;
-  reader->SetFileName(OBUFFER_DATA_DIR "/ct/cranium_ct0051_256x256x108_int16.mhd");
-  reader->Update();
-  return reader->GetOutput();
-}
-
-/// The transfer functions of TestSplatMapperReferences: soft tissue faint, bone bright.
-void CtFunctions(vtkVolumeProperty* property, int component)
-{
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(-300, 0.6, 0.3, 0.2);
-  color->AddRGBPoint(200, 0.9, 0.6, 0.5);
-  color->AddRGBPoint(600, 1.0, 1.0, 0.9);
-  color->AddRGBPoint(2000, 1, 1, 1);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(-300, 0.0);
-  opacity->AddPoint(-100, 0.02);
-  opacity->AddPoint(200, 0.05);
-  opacity->AddPoint(400, 0.6);
-  opacity->AddPoint(2000, 0.9);
-  property->SetColor(component, color);
-  property->SetScalarOpacity(component, opacity);
-  property->SetInterpolationTypeToLinear();
-}
-
-void SurfaceFunctions(vtkVolumeProperty* property, int component, double r, double g, double b,
-  double alpha)
-{
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(-1e6, r, g, b);
-  color->AddRGBPoint(1e6, r, g, b);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(-1e6, alpha);
-  opacity->AddPoint(1e6, alpha);
-  property->SetColor(component, color);
-  property->SetScalarOpacity(component, opacity);
-}
+using obuffer_scene::Cranium;
+using obuffer_scene::CtFunctions;
+using obuffer_scene::SurfaceFunctions;
 
 vtkSmartPointer<vtkPolyData> Bone()
 {
-  vtkNew<vtkXMLPolyDataReader> reader;
-  reader->SetFileName(OBUFFER_DATA_DIR "/ct/cranium_ct0051_bone_surface.vtp");
-  vtkNew<vtkTransform> flip; // the surfaces have y negated (Testing/Data/README.md)
-  flip->Scale(1, -1, 1);
-  vtkNew<vtkTransformPolyDataFilter> transform;
-  transform->SetInputConnection(reader->GetOutputPort());
-  transform->SetTransform(flip);
-  vtkNew<vtkTriangleFilter> triangles;
-  triangles->SetInputConnection(transform->GetOutputPort());
-  triangles->Update();
-  return triangles->GetOutput();
+  return obuffer_scene::CraniumSurface("bone");
 }
 
 double Seconds(std::chrono::steady_clock::time_point start)

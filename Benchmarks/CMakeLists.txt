@@ -73,5 +73,6 @@ target_link_libraries(BenchmarkHybridRendering PRIVATE
   VTK::FiltersModeling VTK::IOGeometry VTK::IOImage VTK::IOXML VTK::RenderingCore
   VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2
   VTK::InteractionStyle)
+target_include_directories(BenchmarkHybridRendering PRIVATE "${obuffer_source_dir}/Testing/Cxx")
 target_compile_definitions(BenchmarkHybridRendering PRIVATE
   "OBUFFER_DATA_DIR=\"${OBUFFER_DATA_DIR}\"")

@@ -43,9 +43,17 @@ run() {
 
 run "$out/conversion_identity_t1.json" "$build/bin/CheckConversionIdentity" --threads 1
 run "$out/conversion_identity_t2.json" "$build/bin/CheckConversionIdentity" --threads 2
-if ! diff -q -I '"smp_threads"' -I '"first_touch' "$out/conversion_identity_t1.json" \
-  "$out/conversion_identity_t2.json" > /dev/null; then
+# The fingerprints must be equal; the environment (threads, load, timings) may differ.
+if ! /usr/bin/python3 -c '
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+for d in (a, b):
+    d.pop("environment", None)
+    d.pop("source_state", None)
+sys.exit(a != b)' "$out/conversion_identity_t1.json" "$out/conversion_identity_t2.json"; then
   echo "WARNING: the conversion output differs between 1 and 2 threads" >&2
+else
+  echo "conversion output identical on 1 and 2 threads" >&2
 fi
 for heap in $heaps; do
   run "$out/point_conversion_$heap.json" "$build/bin/BenchmarkPointConversion" \

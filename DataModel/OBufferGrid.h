@@ -240,6 +240,36 @@ struct Grid
 };
 
 /**
+ * The grid-request properties the conversion filters share: Spacing (0, 0, 0) = unset, or
+ * positive and finite on every axis; Bounds with every minimum above its maximum = unset, or
+ * none inverted. Sets what is set; returns "" or why the request is wrong.
+ */
+inline const char* CheckGridRequest(
+  const double spacing[3], const double bounds[6], bool& spacingSet, bool& boundsSet)
+{
+  int inverted = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    inverted += bounds[2 * a] > bounds[2 * a + 1] ? 1 : 0;
+  }
+  if (inverted == 1 || inverted == 2)
+  {
+    return "Bounds are inverted on one or two axes: each minimum must not exceed its maximum "
+           "(leave all three inverted for 'unset')";
+  }
+  boundsSet = inverted == 0;
+  spacingSet = spacing[0] != 0.0 || spacing[1] != 0.0 || spacing[2] != 0.0;
+  for (int a = 0; a < 3 && spacingSet; ++a)
+  {
+    if (!(spacing[a] > 0.0) || !std::isfinite(spacing[a]))
+    {
+      return "Spacing must be positive and finite on every axis, or (0, 0, 0) for 'unset'";
+    }
+  }
+  return "";
+}
+
+/**
  * Fit a base grid to bounds (xmin, xmax, ymin, ymax, zmin, zmax): with spacing[a] > 0 on every
  * axis that spacing is used; otherwise the longest axis of the bounds gets `resolution` cells
  * and the others as many cells of the same size as cover them. The cells cover the bounds,

@@ -541,30 +541,15 @@ int vtkImageDataToOBuffer::RequestData(
 
 bool vtkImageDataToOBuffer::FitVolumeGrid(vtkImageData* image, bool& ownGrid, obuffer::Grid& grid)
 {
-  int invertedAxes = 0;
-  for (int a = 0; a < 3; ++a)
+  bool spacingSet = false, explicitBounds = false;
+  if (const char* why =
+        obuffer::CheckGridRequest(this->Spacing, this->Bounds, spacingSet, explicitBounds);
+      *why)
   {
-    invertedAxes += this->Bounds[2 * a] > this->Bounds[2 * a + 1] ? 1 : 0;
-  }
-  if (invertedAxes == 1 || invertedAxes == 2)
-  {
-    vtkErrorMacro("Bounds are inverted on " << invertedAxes
-                                            << " axis(es): each minimum must not exceed its "
-                                               "maximum (leave all three inverted for 'unset').");
+    vtkErrorMacro(<< why << ".");
     return false;
   }
-  const bool explicitBounds = invertedAxes == 0;
-  const bool spacingUnset =
-    this->Spacing[0] == 0.0 && this->Spacing[1] == 0.0 && this->Spacing[2] == 0.0;
-  for (int a = 0; a < 3 && !spacingUnset; ++a)
-  {
-    if (!(this->Spacing[a] > 0.0) || !std::isfinite(this->Spacing[a]))
-    {
-      vtkErrorMacro("Spacing must be positive and finite on every axis, or (0, 0, 0) for the "
-                    "image's own grid.");
-      return false;
-    }
-  }
+  const bool spacingUnset = !spacingSet;
   const int* e = image->GetExtent();
   const double* h = image->GetSpacing();
   const double* o = image->GetOrigin();

@@ -518,20 +518,16 @@ bool vtkMergeOBuffers::GatherInputs(
 bool vtkMergeOBuffers::ChooseGrid(const std::vector<MergeInput>& records, obuffer::Grid& grid)
 {
   // The box: Bounds, or the union of the inputs' bounds.
-  int inverted = 0;
-  for (int a = 0; a < 3; ++a)
+  bool spacingSet = false, boundsSet = false;
+  if (const char* why =
+        obuffer::CheckGridRequest(this->Spacing, this->Bounds, spacingSet, boundsSet);
+      *why)
   {
-    inverted += this->Bounds[2 * a] > this->Bounds[2 * a + 1] ? 1 : 0;
-  }
-  if (inverted == 1 || inverted == 2)
-  {
-    vtkErrorMacro("Bounds are inverted on " << inverted
-                                            << " axis(es): each minimum must not exceed its "
-                                               "maximum (leave all three inverted for 'unset').");
+    vtkErrorMacro(<< why << ".");
     return false;
   }
   double box[6] = { 1.0, -1.0, 1.0, -1.0, 1.0, -1.0 };
-  if (inverted == 0)
+  if (boundsSet)
   {
     std::copy(this->Bounds, this->Bounds + 6, box);
   }
@@ -551,17 +547,6 @@ bool vtkMergeOBuffers::ChooseGrid(const std::vector<MergeInput>& records, obuffe
     {
       vtkErrorMacro("Every input is empty: there is no box to fit a grid to (set Bounds and "
                     "Spacing for an empty O-buffer).");
-      return false;
-    }
-  }
-  const bool spacingSet =
-    this->Spacing[0] != 0.0 || this->Spacing[1] != 0.0 || this->Spacing[2] != 0.0;
-  for (int a = 0; a < 3 && spacingSet; ++a)
-  {
-    if (!(this->Spacing[a] > 0.0) || !std::isfinite(this->Spacing[a]))
-    {
-      vtkErrorMacro("Spacing must be positive and finite on every axis, or (0, 0, 0) for the "
-                    "inputs' grid.");
       return false;
     }
   }

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <numeric>
 
 namespace obuffer
 {
@@ -65,11 +64,27 @@ void AxisOrder(std::int64_t g0, int edge, bool parallel, double e, double d, int
     }
     return;
   }
-  // Outward from the eye: by |g0 + i - e|, ties to the lower index.
-  std::iota(order, order + edge, 0);
-  std::stable_sort(order, order + edge, [&](int a, int b) {
-    return std::fabs(static_cast<double>(g0 + a) - e) < std::fabs(static_cast<double>(g0 + b) - e);
-  });
+  // Outward from the eye: by |g0 + i - e|, ties to the lower index. The distances grow both
+  // ways from the cell nearest the eye, so merging the two runs sorts them (no allocation,
+  // unlike std::stable_sort, and this runs three times per brick and strip).
+  const double local = e - static_cast<double>(g0);
+  int right = std::max(0, std::min(edge, static_cast<int>(std::ceil(local)))); // first i >= e
+  int left = right - 1;
+  for (int k = 0; k < edge; ++k)
+  {
+    if (left < 0)
+    {
+      order[k] = right++;
+    }
+    else if (right >= edge)
+    {
+      order[k] = left--;
+    }
+    else
+    {
+      order[k] = local - left <= right - local ? left-- : right++;
+    }
+  }
 }
 
 /// floor and ceil to int without a libm call (x86-64's baseline, SSE2, has no rounding
@@ -420,6 +435,12 @@ public:
       {
         const int y = order[1][yi];
         const int row = y + (g.Dimension == 3 ? edge * z : 0);
+        // The clip coordinates of the row's first cell: a sample adds x steps and its offsets.
+        Vec4 rowClip = Add(start, Scale(this->Step[1], y));
+        if (g.Dimension == 3)
+        {
+          rowClip = Add(rowClip, Scale(this->Step[2], z));
+        }
         const std::int64_t r0 = begin + rowStart[static_cast<size_t>(row)];
         const std::int64_t r1 = begin + rowStart[static_cast<size_t>(row + 1)];
         if (r0 == r1)
@@ -453,7 +474,7 @@ public:
             const double dr = static_cast<double>(this->In.LocalIndex[right] & (edge - 1)) - ex;
             i = dl <= dr ? left-- : right++;
           }
-          this->Splat(i, fb, start, z, y, y0, y1, strip, stats);
+          this->Splat(i, fb, rowClip, z, y, y0, y1, strip, stats);
           if (this->Opt.EarlyTermination && strip.Open <= 0)
           {
             return;
@@ -464,7 +485,7 @@ public:
   }
 
   /// Warp one sample and composite its footprint into rows [y0, y1).
-  void Splat(std::int64_t i, const FrameBrick& fb, const Vec4& brickStart, int z, int y, int y0,
+  void Splat(std::int64_t i, const FrameBrick& fb, const Vec4& rowOrigin, int z, int y, int y0,
     int y1, StripState& strip, SplatStatistics& stats) const
   {
     const float alpha = this->In.Opacity[i];
@@ -479,11 +500,7 @@ public:
     if (this->Opt.LookupTableWarping && g.BitsPerAxis > 0)
     {
       // start + x xincr + y yincr + z zincr + table[u] + table[v] + table[w]
-      c = Add(brickStart, Add(Scale(this->Step[0], x), Scale(this->Step[1], y)));
-      if (d == 3)
-      {
-        c = Add(c, Scale(this->Step[2], z));
-      }
+      c = Add(rowOrigin, Scale(this->Step[0], x));
       const auto& tables = this->Table[this->In.Levels ? this->In.Levels[i] : 0];
       for (int a = 0; a < d; ++a)
       {
@@ -704,6 +721,7 @@ public:
     const float rgb[3], StripState& strip) const
   {
     const int width = this->Cam.Width;
+    const double inverseA = 1.0 / e.A;
     for (int py = py0; py <= py1; ++py)
     {
       // The row's span: A dx^2 + 2 B dx dy + C dy^2 <= 1.
@@ -713,10 +731,10 @@ public:
       {
         continue;
       }
-      const double root = std::sqrt(discriminant);
-      const double mid = -e.B * dy / e.A;
-      const int a0 = std::max(px0, CeilToInt(sx + mid - root / e.A));
-      const int a1 = std::min(px1, FloorToInt(sx + mid + root / e.A));
+      const double root = std::sqrt(discriminant) * inverseA;
+      const double mid = -e.B * dy * inverseA;
+      const int a0 = std::max(px0, CeilToInt(sx + mid - root));
+      const int a1 = std::min(px1, FloorToInt(sx + mid + root));
       const std::int64_t first = static_cast<std::int64_t>(py) * width;
       float* pixel = this->Image + 4 * (first + a0);
       const float* z = this->Cam.Depth ? this->Cam.Depth + first : nullptr;

@@ -10,12 +10,10 @@
 // PSNR thresholds are stated per case; the baselines use VTK 9.1's image difference at 10.
 #include "vtkActor.h"
 #include "vtkCamera.h"
-#include "vtkColorTransferFunction.h"
 #include "vtkFixedPointVolumeRayCastMapper.h"
 #include "vtkGPUVolumeRayCastMapper.h"
 #include "vtkImageData.h"
 #include "vtkMergeOBuffers.h"
-#include "vtkMetaImageReader.h"
 #include "vtkNew.h"
 #include "vtkOBuffer.h"
 #include "vtkImageDataToOBuffer.h"
@@ -31,14 +29,13 @@
 #include "vtkSmartPointer.h"
 #include "vtkSphereSource.h"
 #include "vtkTesting.h"
-#include "vtkTransform.h"
-#include "vtkTransformPolyDataFilter.h"
 #include "vtkTriangleFilter.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
 #include "vtkWindowToImageFilter.h"
-#include "vtkXMLPolyDataReader.h"
+
+#include "OBufferCraniumScene.h"
 
 #include <gtest/gtest.h>
 
@@ -49,46 +46,10 @@ namespace
 {
 constexpr int Size = 512;
 
-vtkSmartPointer<vtkImageData> Cranium()
-{
-  vtkNew<vtkMetaImageReader> reader;
-  reader->SetFileName(OBUFFER_DATA_DIR "/ct/cranium_ct0051_256x256x108_int16.mhd");
-  reader->Update();
-  return reader->GetOutput();
-}
-
-/// Soft tissue faint and warm, bone bright (the transfer functions of every case).
-void CtFunctions(vtkVolumeProperty* property, int component)
-{
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(-300, 0.6, 0.3, 0.2);
-  color->AddRGBPoint(200, 0.9, 0.6, 0.5);
-  color->AddRGBPoint(600, 1.0, 1.0, 0.9);
-  color->AddRGBPoint(2000, 1, 1, 1);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(-300, 0.0);
-  opacity->AddPoint(-100, 0.02);
-  opacity->AddPoint(200, 0.05);
-  opacity->AddPoint(400, 0.6);
-  opacity->AddPoint(2000, 0.9);
-  property->SetColor(component, color);
-  property->SetScalarOpacity(component, opacity);
-  property->SetInterpolationTypeToLinear(); // the ray casters' references interpolate
-}
-
-/// A surface component: one colour and one opacity for every scalar.
-void SurfaceFunctions(vtkVolumeProperty* property, int component, double r, double g, double b,
-  double alpha)
-{
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(-1e6, r, g, b);
-  color->AddRGBPoint(1e6, r, g, b);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(-1e6, alpha);
-  opacity->AddPoint(1e6, alpha);
-  property->SetColor(component, color);
-  property->SetScalarOpacity(component, opacity);
-}
+using obuffer_scene::Cranium;
+using obuffer_scene::CraniumSurface;
+using obuffer_scene::CtFunctions;
+using obuffer_scene::SurfaceFunctions;
 
 vtkSmartPointer<vtkOBuffer> CtOBuffer(vtkImageData* ct, vtkVolumeProperty* property)
 {
@@ -111,6 +72,15 @@ struct Picture
     this->Window->SetMultiSamples(0);
     this->Window->AddRenderer(this->Renderer);
     this->Renderer->SetBackground(0, 0, 0);
+  }
+  /// What the GPU references need for translucent geometry inside a volume.
+  void DualDepthPeeling()
+  {
+    this->Renderer->SetUseDepthPeeling(1);
+    this->Renderer->SetUseDepthPeelingForVolumes(true);
+    this->Renderer->SetMaximumNumberOfPeels(20);
+    this->Renderer->SetOcclusionRatio(0.0);
+    this->Window->SetAlphaBitPlanes(1);
   }
   void Camera(const double bounds[6])
   {
@@ -291,11 +261,7 @@ TEST(SplatMapperReferences, TranslucentSurfaceInsideCt)
   auto sphere = Sphere(center, 40.0);
 
   Picture reference;
-  reference.Renderer->SetUseDepthPeeling(1);
-  reference.Renderer->SetUseDepthPeelingForVolumes(true);
-  reference.Renderer->SetMaximumNumberOfPeels(20);
-  reference.Renderer->SetOcclusionRatio(0.0);
-  reference.Window->SetAlphaBitPlanes(1);
+  reference.DualDepthPeeling();
   vtkNew<vtkGPUVolumeRayCastMapper> gpu;
   gpu->SetInputData(ct);
   gpu->AutoAdjustSampleDistancesOff();
@@ -345,22 +311,8 @@ TEST(SplatMapperReferences, TranslucentSurfaceInsideCt)
 TEST(SplatMapperReferences, CraniumWithBoneAndSkin)
 {
   auto ct = Cranium();
-  // The surfaces are in millimetres with y negated relative to the volume (Testing/Data/README).
-  auto surface = [](const char* name) {
-    vtkNew<vtkXMLPolyDataReader> reader;
-    reader->SetFileName((std::string(OBUFFER_DATA_DIR) + "/ct/" + name).c_str());
-    vtkNew<vtkTransform> flip;
-    flip->Scale(1, -1, 1);
-    vtkNew<vtkTransformPolyDataFilter> transform;
-    transform->SetInputConnection(reader->GetOutputPort());
-    transform->SetTransform(flip);
-    vtkNew<vtkTriangleFilter> triangles;
-    triangles->SetInputConnection(transform->GetOutputPort());
-    triangles->Update();
-    return vtkSmartPointer<vtkPolyData>(triangles->GetOutput());
-  };
-  auto bone = surface("cranium_ct0051_bone_surface.vtp");
-  auto skin = surface("cranium_ct0051_skin_surface.vtp");
+  auto bone = CraniumSurface("bone");
+  auto skin = CraniumSurface("skin");
   vtkNew<vtkVolumeProperty> property;
   CtFunctions(property, 0);
   SurfaceFunctions(property, 1, 0.95, 0.92, 0.85, 1.0);
@@ -369,11 +321,7 @@ TEST(SplatMapperReferences, CraniumWithBoneAndSkin)
   ct->GetBounds(bounds);
 
   Picture reference;
-  reference.Renderer->SetUseDepthPeeling(1);
-  reference.Renderer->SetUseDepthPeelingForVolumes(true);
-  reference.Renderer->SetMaximumNumberOfPeels(20);
-  reference.Renderer->SetOcclusionRatio(0.0);
-  reference.Window->SetAlphaBitPlanes(1);
+  reference.DualDepthPeeling();
   vtkNew<vtkGPUVolumeRayCastMapper> gpu;
   gpu->SetInputData(ct);
   gpu->AutoAdjustSampleDistancesOff();
