@@ -15,12 +15,23 @@ from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import vtkPolyData
 from vtkmodules.vtkIOImage import vtkPNGWriter
 from vtkmodules.vtkIOPLY import vtkPLYReader
-from vtkmodules.vtkRenderingCore import (vtkActor, vtkPolyDataMapper, vtkRenderer,
-                                         vtkRenderWindow, vtkWindowToImageFilter)
+from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction
+from vtkmodules.vtkCommonTransforms import vtkTransform
+from vtkmodules.vtkFiltersCore import vtkTriangleFilter
+from vtkmodules.vtkFiltersGeneral import vtkTransformPolyDataFilter
+from vtkmodules.vtkIOGeometry import vtkOBJReader
+from vtkmodules.vtkIOImage import vtkMetaImageReader
+from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+from vtkmodules.vtkRenderingCore import (vtkActor, vtkColorTransferFunction, vtkPolyDataMapper,
+                                         vtkRenderer, vtkRenderWindow, vtkVolume,
+                                         vtkVolumeProperty, vtkWindowToImageFilter)
+from vtkmodules.vtkRenderingVolume import vtkFixedPointVolumeRayCastMapper
 import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  (object factories)
+import vtkmodules.vtkRenderingVolumeOpenGL2  # noqa: F401
 
-from obuffer import (vtkOBufferReader, vtkOBufferToPolyData, vtkOBufferWriter,
-                     vtkPolyDataToOBuffer)
+from obuffer import (vtkImageDataToOBuffer, vtkMergeOBuffers, vtkOBufferErrorMetrics,
+                     vtkOBufferReader, vtkOBufferToPolyData, vtkOBufferVolumeMapper,
+                     vtkOBufferWriter, vtkPolyDataToOBuffer)
 
 
 def quaternion_matrix(q):
@@ -152,6 +163,207 @@ def _nearest_error(decoded, original):
     return worst
 
 
+def save_window(window, path):
+    grab = vtkWindowToImageFilter()
+    grab.SetInput(window)
+    writer = vtkPNGWriter()
+    writer.SetFileName(path)
+    writer.SetInputConnection(grab.GetOutputPort())
+    writer.Write()
+
+
+def splat_window(obuffer, prop, surfaces, size=600, elevation=0.0, azimuth=0.0, zoom=1.3,
+                 background=(0.1, 0.1, 0.15)):
+    """A window drawing an O-buffer with vtkOBufferVolumeMapper; returns (window, mapper)."""
+    mapper = vtkOBufferVolumeMapper()
+    mapper.SetInputData(obuffer)
+    for component in surfaces:
+        mapper.SetSurfaceComponent(component, True)
+    volume = vtkVolume()
+    volume.SetMapper(mapper)
+    volume.SetProperty(prop)
+    renderer = vtkRenderer()
+    renderer.AddVolume(volume)
+    renderer.SetBackground(*background)
+    renderer.ResetCamera()
+    camera = renderer.GetActiveCamera()
+    camera.Elevation(elevation)
+    camera.Azimuth(azimuth)
+    camera.OrthogonalizeViewUp()
+    renderer.ResetCamera()
+    camera.Zoom(zoom)
+    window = vtkRenderWindow()
+    window.SetOffScreenRendering(1)
+    window.SetSize(size, size)
+    window.AddRenderer(renderer)
+    return window, mapper, renderer
+
+
+def constant_functions(prop, component, rgb, alpha):
+    color = vtkColorTransferFunction()
+    color.AddRGBPoint(-1e6, *rgb)
+    color.AddRGBPoint(1e6, *rgb)
+    opacity = vtkPiecewiseFunction()
+    opacity.AddPoint(-1e6, alpha)
+    opacity.AddPoint(1e6, alpha)
+    prop.SetColor(component, color)
+    prop.SetScalarOpacity(component, opacity)
+
+
+def median_frame(window, frames=5):
+    window.Render()
+    times = []
+    for _ in range(frames):
+        start = time.perf_counter()
+        window.Render()
+        window.WaitForCompletion()
+        times.append(time.perf_counter() - start)
+    return sorted(times)[len(times) // 2]
+
+
+def meshes(data, out, report):
+    """The Stanford bunny mesh as a uniform O-buffer, measured against the exact mesh."""
+    reader = vtkOBJReader()
+    reader.SetFileName(os.path.join(data, "meshes", "stanford-bunny.obj"))
+    triangles = vtkTriangleFilter()
+    triangles.SetInputConnection(reader.GetOutputPort())
+    triangles.Update()
+    mesh = triangles.GetOutput()
+    report.append(f"\n## Triangle meshes (paper 3.1)\nstanford-bunny.obj: "
+                  f"{mesh.GetNumberOfCells()} triangles")
+    for resolution in (256, 512):
+        convert = vtkPolyDataToOBuffer()
+        convert.SetInputData(mesh)
+        convert.SetResolution(resolution)
+        convert.SetBitsPerAxis(8)
+        start = time.perf_counter()
+        convert.Update()
+        seconds = time.perf_counter() - start
+        ob = convert.GetOutput()
+        metrics = vtkOBufferErrorMetrics()
+        metrics.SetInputData(ob)
+        metrics.SetMeshData(mesh)
+        metrics.Update()
+        report.append(
+            f"- uniform, {resolution} cells, 8 bits: {ob.GetNumberOfSamples()} samples in "
+            f"{seconds * 1e3:.0f} ms; sample->mesh mean {metrics.GetSampleToMeshMean():.4f} / max "
+            f"{metrics.GetSampleToMeshMax():.4f}, coverage mean "
+            f"{metrics.GetMeshToSampleMean():.3f} / max {metrics.GetMeshToSampleMax():.3f} grid units")
+        if resolution == 256:
+            writer = vtkOBufferWriter()
+            writer.SetInputData(ob)
+            writer.SetFileName(os.path.join(out, "bunny_mesh_256.obuf"))
+            writer.Write()
+            prop = vtkVolumeProperty()
+            constant_functions(prop, 0, (0.9, 0.8, 0.6), 1.0)
+            prop.ShadeOn()
+            window, mapper, _ = splat_window(ob, prop, [0])
+            frame = median_frame(window)
+            save_window(window, os.path.join(out, "bunny_mesh_256_splats.png"))
+            report.append(f"  image: bunny_mesh_256_splats.png (vtkOBufferVolumeMapper, 600^2, "
+                          f"{frame * 1e3:.1f} ms a frame)")
+
+
+def hybrid(data, out, report):
+    """The cranium CT with its bone and skin surfaces merged into one O-buffer (paper 7)."""
+    ct_reader = vtkMetaImageReader()
+    ct_reader.SetFileName(os.path.join(data, "ct", "cranium_ct0051_256x256x108_int16.mhd"))
+    ct_reader.Update()
+    ct = ct_reader.GetOutput()
+    color = vtkColorTransferFunction()
+    for x, r, g, b in ((-300, 0.6, 0.3, 0.2), (200, 0.9, 0.6, 0.5), (600, 1, 1, 0.9), (2000, 1, 1, 1)):
+        color.AddRGBPoint(x, r, g, b)
+
+    def ct_opacity(scale):
+        # Soft tissue faint, bone bright; zero (never stored) below -300 HU at every scale.
+        opacity = vtkPiecewiseFunction()
+        for x, a in ((-300, 0.0), (-100, 0.02), (200, 0.05), (400, 0.6), (2000, 0.9)):
+            opacity.AddPoint(x, a * scale)
+        return opacity
+
+    opacity = ct_opacity(1.0)
+    # In the hybrid scene the CT is fainter, so that the skull shows through the skin.
+    prop = vtkVolumeProperty()
+    prop.SetColor(0, color)
+    prop.SetScalarOpacity(0, ct_opacity(0.15))
+    prop.SetInterpolationTypeToLinear()
+    constant_functions(prop, 1, (0.95, 0.92, 0.85), 1.0)
+    constant_functions(prop, 2, (0.9, 0.55, 0.45), 0.2)
+    prop.ShadeOn(1)
+    prop.ShadeOn(2)
+
+    start = time.perf_counter()
+    volume = vtkImageDataToOBuffer()
+    volume.SetInputData(ct)
+    volume.SetOpacityFunction(opacity)  # air can never be seen: it is not stored
+    volume.Update()
+    merge = vtkMergeOBuffers()
+    merge.AddInputData(volume.GetOutput())
+    for name in ("bone", "skin"):
+        surface = vtkXMLPolyDataReader()
+        surface.SetFileName(os.path.join(data, "ct", f"cranium_ct0051_{name}_surface.vtp"))
+        flip = vtkTransform()  # the surfaces have y negated (Testing/Data/README.md)
+        flip.Scale(1, -1, 1)
+        transform = vtkTransformPolyDataFilter()
+        transform.SetInputConnection(surface.GetOutputPort())
+        transform.SetTransform(flip)
+        transform.Update()
+        merge.AddInputData(transform.GetOutput())
+    merge.Update()
+    seconds = time.perf_counter() - start
+    merged = merge.GetOutput()
+    voxels = ct.GetNumberOfPoints()
+    report.append(f"\n## Hybrid scene (paper 7)\ncranium CT {ct.GetDimensions()} "
+                  f"({voxels} voxels) + bone and skin iso-surfaces merged into one O-buffer: "
+                  f"{merged.GetNumberOfSamples()} samples "
+                  f"({volume.GetOutput().GetNumberOfSamples()} CT voxels kept, "
+                  f"{100.0 * volume.GetOutput().GetNumberOfSamples() / voxels:.0f} %) in {seconds:.1f} s")
+    writer = vtkOBufferWriter()
+    writer.SetInputData(merged)
+    writer.SetFileName(os.path.join(out, "cranium_hybrid.obuf"))
+    writer.Write()
+    window, _, _ = splat_window(merged, prop, [1, 2], size=512, elevation=90, azimuth=0,
+                                zoom=1.2)
+    frame = median_frame(window)
+    save_window(window, os.path.join(out, "cranium_hybrid_splats.png"))
+    report.append(f"- image: cranium_hybrid_splats.png (vtkOBufferVolumeMapper, 512^2, opaque "
+                  f"bone and translucent skin (0.2) inside the CT, seen from below, one pass: "
+                  f"{frame * 1e3:.0f} ms a frame)")
+    # The CT alone by splatting and by VTK's FixedPoint ray caster, same functions and view.
+    ct_prop = vtkVolumeProperty()
+    ct_prop.SetColor(0, color)
+    ct_prop.SetScalarOpacity(0, opacity)
+    ct_prop.SetInterpolationTypeToLinear()
+    window, _, _ = splat_window(volume.GetOutput(), ct_prop, [], size=512, elevation=-70,
+                                azimuth=30, background=(0, 0, 0))
+    ours = median_frame(window)
+    save_window(window, os.path.join(out, "cranium_ct_splats.png"))
+    fixed = vtkFixedPointVolumeRayCastMapper()
+    fixed.SetInputData(ct)
+    fixed.AutoAdjustSampleDistancesOff()
+    ray_volume = vtkVolume()
+    ray_volume.SetMapper(fixed)
+    ray_volume.SetProperty(ct_prop)
+    renderer = vtkRenderer()
+    renderer.AddVolume(ray_volume)
+    renderer.ResetCamera()
+    camera = renderer.GetActiveCamera()
+    camera.Elevation(-70)
+    camera.Azimuth(30)
+    camera.OrthogonalizeViewUp()
+    renderer.ResetCamera()
+    camera.Zoom(1.3)
+    ray_window = vtkRenderWindow()
+    ray_window.SetOffScreenRendering(1)
+    ray_window.SetSize(512, 512)
+    ray_window.AddRenderer(renderer)
+    theirs = median_frame(ray_window)
+    save_window(ray_window, os.path.join(out, "cranium_ct_fixed_point.png"))
+    report.append(f"- the CT alone, 512^2: splatting {ours * 1e3:.0f} ms a frame "
+                  f"(cranium_ct_splats.png), vtkFixedPointVolumeRayCastMapper {theirs * 1e3:.0f} ms "
+                  f"(cranium_ct_fixed_point.png)")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--data", required=True, help="the Testing/Data folder")
@@ -160,6 +372,8 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     report = ["# OBuffer demo report", ""]
     point_clouds(args.data, args.out, report)
+    meshes(args.data, args.out, report)
+    hybrid(args.data, args.out, report)
     text = "\n".join(report) + "\n"
     with open(os.path.join(args.out, "report.txt"), "w") as f:
         f.write(text)
