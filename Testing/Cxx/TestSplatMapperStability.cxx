@@ -7,6 +7,7 @@
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkFloatArray.h"
+#include "vtkMergeOBuffers.h"
 #include "vtkNew.h"
 #include "vtkOBuffer.h"
 #include "vtkOBufferBuilder.h"
@@ -429,4 +430,56 @@ TEST(SplatMapperStability, OpaqueFrontHidesTheBricksBehindIt)
   EXPECT_EQ(scene.Mapper->GetLastBricksOccluded(), 0);
   EXPECT_LT(warped, 0.8 * scene.Mapper->GetLastSamplesWarped());
   EXPECT_GT(Psnr(all, skipping), 60.0);
+}
+
+// A volume and a translucent surface merged in either order give the same image (each
+// source keeps its own transfer functions; only the SourceId values swap).
+TEST(SplatMapperStability, MergeOrderDoesNotChangeTheImage)
+{
+  auto ball = Ball();
+  vtkNew<vtkSphereSource> source;
+  source->SetCenter(6.0, 0.0, 0.0);
+  source->SetRadius(12.0);
+  source->SetThetaResolution(48);
+  source->SetPhiResolution(48);
+  source->Update();
+  std::vector<float> images[2];
+  for (int order = 0; order < 2; ++order)
+  {
+    vtkNew<vtkMergeOBuffers> merge;
+    if (order == 0)
+    {
+      merge->AddInputData(ball);
+      merge->AddInputData(source->GetOutput());
+    }
+    else
+    {
+      merge->AddInputData(source->GetOutput());
+      merge->AddInputData(ball);
+    }
+    merge->SetGridInput(order == 0 ? 0 : 1); // the ball's grid either way
+    merge->Update();
+    Scene scene(merge->GetOutput());
+    const int volume = order == 0 ? 0 : 1, surface = 1 - volume;
+    vtkNew<vtkColorTransferFunction> ballColor;
+    ballColor->AddRGBPoint(0.0, 0.2, 0.3, 1.0);
+    ballColor->AddRGBPoint(3.0, 1.0, 0.2, 0.1);
+    vtkNew<vtkPiecewiseFunction> ballOpacity;
+    ballOpacity->AddPoint(0.0, 0.0);
+    ballOpacity->AddPoint(3.0, 0.3);
+    vtkNew<vtkColorTransferFunction> sphereColor;
+    sphereColor->AddRGBPoint(0.0, 0.9, 0.9, 0.2);
+    vtkNew<vtkPiecewiseFunction> sphereOpacity;
+    sphereOpacity->AddPoint(0.0, 0.4);
+    scene.Property->SetColor(volume, ballColor);
+    scene.Property->SetScalarOpacity(volume, ballOpacity);
+    scene.Property->SetColor(surface, sphereColor);
+    scene.Property->SetScalarOpacity(surface, sphereOpacity);
+    scene.Mapper->SetSurfaceComponent(surface, true);
+    const double d[3] = { 0.48, 0.6, 0.64 };
+    scene.View(d, 110.0);
+    images[order] = scene.Render();
+    EXPECT_GT(Coverage(images[order]), 0.05);
+  }
+  EXPECT_GT(Psnr(images[0], images[1]), 40.0);
 }
