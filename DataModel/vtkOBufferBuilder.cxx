@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkOBufferBuilder.h"
 
+#include "OBufferRadixSort.h"
+
 #include "OBufferGrid.h"
 #include "vtkDataArray.h"
 #include "vtkFloatArray.h"
@@ -36,8 +38,6 @@ namespace
 struct Packed
 {
   using Element = std::uint64_t;
-  static constexpr int KeyShift = 32;
-  static std::uint64_t SortBits(Element e) { return e; }
   static std::uint64_t Key(Element e) { return e >> 32; }
   static vtkIdType Id(Element e) { return static_cast<vtkIdType>(e & 0xffffffffu); }
 };
@@ -49,8 +49,6 @@ struct Wide
     std::uint64_t Key;
     std::uint64_t Id;
   };
-  static constexpr int KeyShift = 0;
-  static std::uint64_t SortBits(const Element& e) { return e.Key; }
   static std::uint64_t Key(const Element& e) { return e.Key; }
   static vtkIdType Id(const Element& e) { return static_cast<vtkIdType>(e.Id); }
   static Element Make(std::uint64_t key, vtkIdType id)
@@ -58,17 +56,6 @@ struct Wide
     return Element{ key, static_cast<std::uint64_t>(id) };
   }
 };
-
-/// Number of bits of v (0 for 0).
-int BitWidth(std::uint64_t v)
-{
-  int bits = 0;
-  while (bits < 64 && (v >> bits) != 0)
-  {
-    ++bits;
-  }
-  return bits;
-}
 
 /// Chunks of the two-pass parallel loops below: a few per thread, none tiny. No result
 /// depends on it.
@@ -107,74 +94,6 @@ vtkIdType ExclusiveScan(std::vector<vtkIdType>& v)
     total += c;
   }
   return total;
-}
-
-/**
- * Stable parallel LSD radix sort of data[0, n) by the keyBits bits of SortBits above KeyShift,
- * with `spare` (n elements) as the second buffer. Digits of at most 11 bits; a digit that every
- * element shares is skipped. Returns the buffer that holds the result; the other is free.
- */
-template <typename Traits>
-typename Traits::Element* RadixSort(
-  typename Traits::Element* data, typename Traits::Element* spare, vtkIdType n, int keyBits)
-{
-  using Element = typename Traits::Element;
-  if (n < 2 || keyBits <= 0)
-  {
-    return data;
-  }
-  const int passes = (keyBits + 10) / 11;
-  const int digitBits = (keyBits + passes - 1) / passes;
-  const size_t radix = size_t(1) << digitBits;
-  const std::uint64_t mask = radix - 1;
-  const vtkIdType chunks = ChunkCount(n);
-  std::vector<vtkIdType> histogram(static_cast<size_t>(chunks) * radix);
-  Element* src = data;
-  Element* dst = spare;
-  for (int p = 0; p < passes; ++p)
-  {
-    const int shift = Traits::KeyShift + p * digitBits;
-    std::fill(histogram.begin(), histogram.end(), 0);
-    ForChunks(n, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
-      vtkIdType* h = histogram.data() + static_cast<size_t>(c) * radix;
-      for (vtkIdType i = b; i < e; ++i)
-      {
-        ++h[(Traits::SortBits(src[i]) >> shift) & mask];
-      }
-    });
-    // A digit that every element shares would move nothing.
-    const size_t first = static_cast<size_t>((Traits::SortBits(src[0]) >> shift) & mask);
-    vtkIdType sharing = 0;
-    for (vtkIdType c = 0; c < chunks; ++c)
-    {
-      sharing += histogram[static_cast<size_t>(c) * radix + first];
-    }
-    if (sharing == n)
-    {
-      continue;
-    }
-    // Destinations: digit-major, chunk-minor, so that equal digits keep their order.
-    vtkIdType total = 0;
-    for (size_t d = 0; d < radix; ++d)
-    {
-      for (vtkIdType c = 0; c < chunks; ++c)
-      {
-        vtkIdType& h = histogram[static_cast<size_t>(c) * radix + d];
-        const vtkIdType count = h;
-        h = total;
-        total += count;
-      }
-    }
-    ForChunks(n, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
-      vtkIdType* h = histogram.data() + static_cast<size_t>(c) * radix;
-      for (vtkIdType i = b; i < e; ++i)
-      {
-        dst[h[(Traits::SortBits(src[i]) >> shift) & mask]++] = src[i];
-      }
-    });
-    std::swap(src, dst);
-  }
-  return src;
 }
 
 /**
@@ -308,7 +227,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   {
     // In place in the builder's keys; invalid samples get a key above every valid one, so
     // that they sort last.
-    keyBits = BitWidth(topKey + 1);
+    keyBits = obuffer::BitWidth(topKey + 1);
     const std::uint64_t sentinel = (std::uint64_t(1) << keyBits) - 1;
     data = keys.data();
     count = n;
@@ -322,7 +241,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   }
   else
   {
-    keyBits = BitWidth(topKey);
+    keyBits = obuffer::BitWidth(topKey);
     own.reset(new Element[static_cast<size_t>(std::max<vtkIdType>(valid, 1))]);
     data = own.get();
     count = valid;
@@ -340,7 +259,8 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   spare.reset(new Element[static_cast<size_t>(std::max<vtkIdType>(count, 1))]);
 
   // 3. Sort; the valid samples come first.
-  Element* sorted = RadixSort<Traits>(data, spare.get(), count, keyBits);
+  Element* sorted = obuffer::RadixSort(data, spare.get(), count, keyBits,
+    [](const Element& e) { return Traits::Key(e); });
   Element* other = sorted == data ? spare.get() : data;
   vtkIdType m = valid;
 

@@ -744,8 +744,11 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
     const int keyBits =
       BitWidth(static_cast<std::uint64_t>(g.NumberOfBricks()) << LocalIndexBits);
     std::swap(incidences, scratch);
-    RadixSort(incidences.get(), scratch.get(), ni, keyBits,
-      [](const Incidence& i) { return i.Key; });
+    if (RadixSort(incidences.get(), scratch.get(), ni, keyBits,
+          [](const Incidence& i) { return i.Key; }) != incidences.get())
+    {
+      std::swap(incidences, scratch);
+    }
   }
   report(0.4);
 
