@@ -15,7 +15,9 @@ vtkStandardNewMacro(vtkOBufferPositionArray);
 
 vtkOBufferPositionArray::vtkOBufferPositionArray()
 {
-  this->NumberOfComponents = 3;
+  // Through SetNumberOfComponents: vtkGenericDataArray sizes its tuple buffer for the
+  // pointer-returning GetTuple(id) there (found by AddressSanitizer).
+  this->SetNumberOfComponents(3);
 }
 
 vtkOBufferPositionArray::~vtkOBufferPositionArray() = default;
@@ -54,7 +56,7 @@ void vtkOBufferPositionArray::SetEncoding(const obuffer::Grid& grid, vtkDataArra
 
   this->Buffer.clear();
   this->Buffer.shrink_to_fit();
-  this->NumberOfComponents = 3;
+  this->SetNumberOfComponents(3);
   const vtkIdType n = local->GetNumberOfTuples();
   this->Size = 3 * n;
   this->MaxId = 3 * n - 1;

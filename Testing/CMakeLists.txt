@@ -37,6 +37,7 @@ add_test(NAME Install.FindPackageExample
     "-DSOURCE_DIR=${CMAKE_SOURCE_DIR}"
     "-DWORK_DIR=${OBUFFER_TEMP_DIR}/install-example"
     "-DDATA_DIR=${OBUFFER_DATA_DIR}"
+    "-DSANITIZERS=${OBUFFER_ENABLE_SANITIZERS}"
     -P "${CMAKE_CURRENT_SOURCE_DIR}/InstallAndBuildExample.cmake")
 set_tests_properties(Install.FindPackageExample PROPERTIES LABELS "install" TIMEOUT 900)
 if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/Fuzz/CMakeLists.txt")

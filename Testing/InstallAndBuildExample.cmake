@@ -6,8 +6,13 @@ execute_process(COMMAND "${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${
 if (NOT result EQUAL 0)
   message(FATAL_ERROR "cmake --install failed: ${result}")
 endif ()
+# A sanitizer build's libraries need the consumer linked with the same runtime.
+set(link_flags "")
+if (SANITIZERS)
+  set(link_flags "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
+endif ()
 execute_process(COMMAND "${CMAKE_COMMAND}" -S "${SOURCE_DIR}/Examples/Cxx" -B "${WORK_DIR}/build"
-  -G Ninja "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" -DCMAKE_BUILD_TYPE=Release
+  -G Ninja "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" -DCMAKE_BUILD_TYPE=Release ${link_flags}
   RESULT_VARIABLE result OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if (NOT result EQUAL 0)
   message(FATAL_ERROR "configuring the example failed:\n${out}\n${err}")

@@ -381,6 +381,30 @@ TEST(OBuffer, PositionArrayMaterializesOnRawAccess)
   EXPECT_EQ(positions->GetTypedComponent(42, 0), 123.0);
 }
 
+// vtkDataArray's pointer-returning GetTuple(id) (what vtkPoints::GetPoint(id) and many VTK
+// filters call) gives the decoded position in a buffer of three components (it held one, and
+// an AddressSanitizer run found the overflow).
+TEST(OBuffer, PositionArrayPointerTuplesHoldThreeComponents)
+{
+  const auto samples = RandomSamples(100, -3.0, 3.0, 8);
+  vtkNew<vtkOBuffer> ob;
+  Build(ob, samples, 8, vtkOBufferBuilder::KEEP_ALL);
+  vtkDataArray* positions = ob->GetPoints()->GetData();
+  ASSERT_EQ(positions->GetNumberOfComponents(), 3);
+  for (vtkIdType i = 0; i < ob->GetNumberOfSamples(); ++i)
+  {
+    double expected[3];
+    positions->GetTuple(i, expected);
+    const double* tuple = positions->GetTuple(i);
+    const double* point = ob->GetPoint(i);
+    for (int a = 0; a < 3; ++a)
+    {
+      EXPECT_EQ(tuple[a], expected[a]);
+      EXPECT_EQ(point[a], expected[a]);
+    }
+  }
+}
+
 // Memory follows samples, never cells: 1M samples on a sphere in a 1024^3 grid (10^9 cells)
 // cost at most 16 bytes a sample beyond the attribute arrays, and the same in a 64^3 grid.
 TEST(OBuffer, MemoryFollowsSamplesNotCells)
