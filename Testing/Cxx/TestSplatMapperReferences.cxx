@@ -141,6 +141,20 @@ void ExpectBaseline(vtkRenderWindow* window, const std::string& name)
   EXPECT_EQ(testing->RegressionTest(10.0), vtkTesting::PASSED) << name;
 }
 
+/// Our picture against the reference's pixels: both written to the temporary directory, the
+/// PSNR at least `threshold`, and ours against its baseline.
+void Compare(Picture& ours, vtkUnsignedCharArray* expected, const std::string& name,
+  const std::string& what, double threshold)
+{
+  auto actual = ours.Pixels();
+  Save(expected, name + "-reference");
+  Save(actual, name + "-ours");
+  const double psnr = Psnr(expected, actual);
+  std::cout << what << ": PSNR " << psnr << " dB\n";
+  EXPECT_GE(psnr, threshold) << what;
+  ExpectBaseline(ours.Window, name);
+}
+
 vtkSmartPointer<vtkPolyData> Sphere(const double center[3], double radius)
 {
   vtkNew<vtkSphereSource> sphere;
@@ -184,13 +198,7 @@ TEST(SplatMapperReferences, CtAgainstFixedPoint)
   volume->SetProperty(property);
   ours.Renderer->AddVolume(volume);
   ours.Camera(bounds);
-  auto actual = ours.Pixels();
-  Save(expected, "SplatCtAlone-reference");
-  Save(actual, "SplatCtAlone-ours");
-  const double psnr = Psnr(expected, actual);
-  std::cout << "(a) PSNR against FixedPoint: " << psnr << " dB\n";
-  EXPECT_GE(psnr, 28.0);
-  ExpectBaseline(ours.Window, "SplatCtAlone");
+  Compare(ours, expected, "SplatCtAlone", "(a) against FixedPoint", 28.0);
 }
 
 // (b) An opaque sphere through the CT: FixedPoint plus the sphere as a polygonal actor, against
@@ -236,13 +244,7 @@ TEST(SplatMapperReferences, OpaqueSurfaceThroughCt)
   ours.Renderer->AddVolume(volume);
   addSphere(ours.Renderer);
   ours.Camera(bounds);
-  auto actual = ours.Pixels();
-  Save(expected, "SplatCtOpaqueSurface-reference");
-  Save(actual, "SplatCtOpaqueSurface-ours");
-  const double psnr = Psnr(expected, actual);
-  std::cout << "(b) PSNR against FixedPoint + actor: " << psnr << " dB\n";
-  EXPECT_GE(psnr, 28.0);
-  ExpectBaseline(ours.Window, "SplatCtOpaqueSurface");
+  Compare(ours, expected, "SplatCtOpaqueSurface", "(b) against FixedPoint + actor", 28.0);
 }
 
 // (c) A translucent sphere inside the CT, merged into the O-buffer as a second source, against
@@ -298,13 +300,8 @@ TEST(SplatMapperReferences, TranslucentSurfaceInsideCt)
   volume->SetProperty(property);
   ours.Renderer->AddVolume(volume);
   ours.Camera(bounds);
-  auto actual = ours.Pixels();
-  Save(expected, "SplatCtTranslucentSurface-reference");
-  Save(actual, "SplatCtTranslucentSurface-ours");
-  const double psnr = Psnr(expected, actual);
-  std::cout << "(c) PSNR against the GPU ray caster with depth peeling: " << psnr << " dB\n";
-  EXPECT_GE(psnr, 24.0);
-  ExpectBaseline(ours.Window, "SplatCtTranslucentSurface");
+  Compare(ours, expected, "SplatCtTranslucentSurface",
+    "(c) against the GPU ray caster with depth peeling", 24.0);
 }
 
 // (d) The cranium with its bone (opaque) and skin (translucent) iso-surfaces merged.
@@ -364,11 +361,7 @@ TEST(SplatMapperReferences, CraniumWithBoneAndSkin)
   volume->SetProperty(property);
   ours.Renderer->AddVolume(volume);
   ours.Camera(bounds);
-  auto actual = ours.Pixels();
-  Save(expected, "SplatCraniumBoneSkin-reference");
-  Save(actual, "SplatCraniumBoneSkin-ours");
-  const double psnr = Psnr(expected, actual);
-  std::cout << "(d) PSNR against the GPU ray caster with depth peeling: " << psnr << " dB\n";
-  EXPECT_GE(psnr, 22.0); // 23.0 here: the bone and skin caps of the cut slab z-fight
-  ExpectBaseline(ours.Window, "SplatCraniumBoneSkin");
+  // 23.0 dB here: the bone and skin caps of the cut CT slab coincide and z-fight.
+  Compare(ours, expected, "SplatCraniumBoneSkin",
+    "(d) against the GPU ray caster with depth peeling", 22.0);
 }
