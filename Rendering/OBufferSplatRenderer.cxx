@@ -403,17 +403,38 @@ public:
   void RenderBrick(const FrameBrick& fb, int y0, int y1, std::vector<std::int64_t>& rowStart,
     StripState& strip, SplatStatistics& stats) const
   {
+    if (this->Opt.SkipInvisibleBricks && this->In.VisibleStarts)
+    {
+      this->RenderBrickSamples<true>(fb, y0, y1, rowStart, strip, stats);
+    }
+    else
+    {
+      this->RenderBrickSamples<false>(fb, y0, y1, rowStart, strip, stats);
+    }
+  }
+
+  /// The samples of a brick in visibility order: all of them, or (Listed) only those the
+  /// transfer functions leave visible, through the brick's list of visible samples.
+  template <bool Listed>
+  void RenderBrickSamples(const FrameBrick& fb, int y0, int y1,
+    std::vector<std::int64_t>& rowStart, StripState& strip, SplatStatistics& stats) const
+  {
     const Grid& g = this->In.BaseGrid;
     const int edge = static_cast<int>(g.BrickEdge());
     const int shift = g.BrickShift();
     const int rows = g.Dimension == 3 ? edge * edge : edge;
-    const std::int64_t begin = this->In.BrickStarts[fb.Index];
-    const std::int64_t end = this->In.BrickStarts[fb.Index + 1];
+    const std::int64_t first = this->In.BrickStarts[fb.Index];
+    // Positions [begin, end) of the brick's samples, or of its entries in the visible list.
+    const std::int64_t begin = Listed ? this->In.VisibleStarts[fb.Index] : first;
+    const std::int64_t end = Listed ? this->In.VisibleStarts[fb.Index + 1] : this->In.BrickStarts[fb.Index + 1];
+    auto sample = [&](std::int64_t position) -> std::int64_t {
+      return Listed ? first + this->In.VisibleOffsets[position] : position;
+    };
     // Row table of the brick: samples are sorted by local index, x fastest.
     rowStart.assign(static_cast<size_t>(rows + 1), 0);
-    for (std::int64_t i = begin; i < end; ++i)
+    for (std::int64_t k = begin; k < end; ++k)
     {
-      ++rowStart[static_cast<size_t>((this->In.LocalIndex[i] >> shift) + 1)];
+      ++rowStart[static_cast<size_t>((this->In.LocalIndex[sample(k)] >> shift) + 1)];
     }
     for (int r = 0; r < rows; ++r)
     {
@@ -428,6 +449,11 @@ public:
     }
     const Vec4 start = this->Clip(fb.Corner);
     const int nz = g.Dimension == 3 ? edge : 1;
+    const double ex = this->Cam.Parallel ? (this->Cam.Direction[0] >= 0 ? -1e300 : 1e300)
+                                         : this->EyeGrid[0] - static_cast<double>(fb.Corner[0]);
+    auto column = [&](std::int64_t position) {
+      return static_cast<double>(this->In.LocalIndex[sample(position)] & (edge - 1));
+    };
     for (int zi = 0; zi < nz; ++zi)
     {
       const int z = order[2][zi];
@@ -435,46 +461,42 @@ public:
       {
         const int y = order[1][yi];
         const int row = y + (g.Dimension == 3 ? edge * z : 0);
-        // The clip coordinates of the row's first cell: a sample adds x steps and its offsets.
-        Vec4 rowClip = Add(start, Scale(this->Step[1], y));
-        if (g.Dimension == 3)
-        {
-          rowClip = Add(rowClip, Scale(this->Step[2], z));
-        }
         const std::int64_t r0 = begin + rowStart[static_cast<size_t>(row)];
         const std::int64_t r1 = begin + rowStart[static_cast<size_t>(row + 1)];
         if (r0 == r1)
         {
           continue;
         }
+        // The clip coordinates of the row's first cell: a sample adds x steps and its offsets.
+        Vec4 rowClip = Add(start, Scale(this->Step[1], y));
+        if (g.Dimension == 3)
+        {
+          rowClip = Add(rowClip, Scale(this->Step[2], z));
+        }
         // Along x: outward from the eye (or along the view direction), cells of one row are
         // sorted by x, so split the row where the eye is and walk both halves.
-        const double ex = this->Cam.Parallel ? (this->Cam.Direction[0] >= 0 ? -1e300 : 1e300)
-                                             : this->EyeGrid[0] - static_cast<double>(fb.Corner[0]);
         std::int64_t split = r0;
-        while (split < r1 && static_cast<double>(this->In.LocalIndex[split] & (edge - 1)) < ex)
+        while (split < r1 && column(split) < ex)
         {
           ++split;
         }
         std::int64_t left = split - 1, right = split;
         while (left >= r0 || right < r1)
         {
-          std::int64_t i;
+          std::int64_t k;
           if (left < r0)
           {
-            i = right++;
+            k = right++;
           }
           else if (right >= r1)
           {
-            i = left--;
+            k = left--;
           }
           else
           {
-            const double dl = ex - static_cast<double>(this->In.LocalIndex[left] & (edge - 1));
-            const double dr = static_cast<double>(this->In.LocalIndex[right] & (edge - 1)) - ex;
-            i = dl <= dr ? left-- : right++;
+            k = ex - column(left) <= column(right) - ex ? left-- : right++;
           }
-          this->Splat(i, fb, rowClip, z, y, y0, y1, strip, stats);
+          this->Splat(sample(k), fb, rowClip, z, y, y0, y1, strip, stats);
           if (this->Opt.EarlyTermination && strip.Open <= 0)
           {
             return;

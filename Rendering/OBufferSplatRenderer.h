@@ -18,9 +18,10 @@
  *   samples; "over" compositing front to back, premultiplied. A translucent surface adds its
  *   opacity once per pixel however many of its disks overlap there (a per-pixel layer memory).
  * - Skipping: bricks marked invisible (transparent for the transfer function) are never
- *   visited; bricks outside the view frustum are culled; a pixel stops accumulating once it is
- *   opaque (early termination), a brick is not visited when the 16 x 16-pixel tiles its
- *   rectangle covers are all opaque, and a strip of the image stops when all its pixels are.
+ *   visited, and in the others only the samples that are not transparent; bricks outside the
+ *   view frustum are culled; a pixel stops accumulating once it is opaque (early termination),
+ *   a brick is not visited when the 16 x 16-pixel tiles its rectangle covers are all opaque,
+ *   and a strip of the image stops when all its pixels are.
  * - The depth buffer of the opaque geometry already drawn is respected per pixel.
  * - Threads work on horizontal strips of the image (two per thread, bounds at equal shares of
  *   the estimated work), each compositing every brick that covers it in the same order, so
@@ -67,6 +68,11 @@ struct SplatInput
   int NumberOfMaterials = 0;
   /// Per brick: 0 means it cannot contribute (transparent for the transfer functions).
   const std::uint8_t* BrickVisible = nullptr;
+  /// The samples of each brick that are not transparent, when known: brick b's are
+  /// BrickStarts[b] + VisibleOffsets[k] for k in [VisibleStarts[b], VisibleStarts[b + 1]), in
+  /// the brick's order. Used with SkipInvisibleBricks; null: every sample is visited.
+  const std::int64_t* VisibleStarts = nullptr; ///< NumberOfBricks + 1 entries
+  const std::uint32_t* VisibleOffsets = nullptr;
 };
 
 struct SplatCamera

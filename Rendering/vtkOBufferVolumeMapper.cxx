@@ -57,6 +57,9 @@ struct vtkOBufferVolumeMapper::Internals
   double ComponentRange[MaximumComponents][2];
   std::vector<float> BrickRange; // (brick * 4 + component) * 2
   std::vector<std::uint8_t> BrickVisible;
+  // The samples that are not transparent, per brick (see obuffer::SplatInput).
+  std::vector<std::int64_t> VisibleStarts;
+  std::vector<std::uint32_t> VisibleOffsets;
   vtkMTimeType ClassifiedTime = 0;
   vtkVolumeProperty* ClassifiedProperty = nullptr;
   bool ClassifiedSurface[MaximumComponents] = { false, false, false, false };
@@ -383,6 +386,40 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
       in.BrickVisible[static_cast<size_t>(b)] = visible ? 1 : 0;
     }
   });
+  // Per brick, the samples that are not transparent (in the brick's order), so that a brick
+  // that is partly visible is walked through its visible samples only.
+  const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
+  in.VisibleStarts.assign(static_cast<size_t>(nb) + 1, 0);
+  vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
+    for (vtkIdType b = b0; b < b1; ++b)
+    {
+      std::int64_t visible = 0;
+      for (vtkIdType i = starts[b]; i < starts[b + 1] && in.BrickVisible[static_cast<size_t>(b)]; ++i)
+      {
+        visible += in.Opacity[static_cast<size_t>(i)] > 0.0f;
+      }
+      in.VisibleStarts[static_cast<size_t>(b) + 1] = visible;
+    }
+  });
+  for (vtkIdType b = 0; b < nb; ++b)
+  {
+    in.VisibleStarts[static_cast<size_t>(b) + 1] += in.VisibleStarts[static_cast<size_t>(b)];
+  }
+  in.VisibleOffsets.resize(static_cast<size_t>(in.VisibleStarts.back()));
+  vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
+    for (vtkIdType b = b0; b < b1; ++b)
+    {
+      std::int64_t k = in.VisibleStarts[static_cast<size_t>(b)];
+      const std::int64_t stop = in.VisibleStarts[static_cast<size_t>(b) + 1];
+      for (vtkIdType i = starts[b]; k < stop; ++i)
+      {
+        if (in.Opacity[static_cast<size_t>(i)] > 0.0f)
+        {
+          in.VisibleOffsets[static_cast<size_t>(k++)] = static_cast<std::uint32_t>(i - starts[b]);
+        }
+      }
+    }
+  });
   in.ClassifiedProperty = property;
   in.ClassifiedTime = time;
 }
@@ -505,6 +542,8 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   input.Materials = in.Materials;
   input.NumberOfMaterials = MaximumComponents;
   input.BrickVisible = in.BrickVisible.data();
+  input.VisibleStarts = in.VisibleStarts.data();
+  input.VisibleOffsets = in.VisibleOffsets.data();
 
   obuffer::SplatOptions options;
   options.LookupTableWarping = this->UseLookupTableWarping;

@@ -272,8 +272,12 @@ TEST(SplatMapperStability, SwitchesKeepTheImage)
   opacity->AddPoint(1.2, 0.0);
   opacity->AddPoint(3.0, 0.5);
   scene.View(d, 110.0);
-  scene.Render();
+  const auto skipped = scene.Render();
   EXPECT_GT(scene.Mapper->GetLastBricksTransparent(), 0);
+  // Inside the visible bricks only the visible samples are walked; the image is the same.
+  scene.Mapper->SkipTransparentBricksOff();
+  EXPECT_GT(Psnr(skipped, scene.Render()), 60.0);
+  EXPECT_EQ(scene.Mapper->GetLastBricksTransparent(), 0);
 }
 
 // An opaque plane in front of the ball's right half hides it there; one through the ball hides
