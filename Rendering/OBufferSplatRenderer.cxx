@@ -221,8 +221,8 @@ public:
       {
         FrameBrick& fb = all[static_cast<size_t>(b)];
         fb.Index = b;
-        if (this->Opt.SkipInvisibleBricks && this->In.BrickVisible &&
-          !this->In.BrickVisible[b])
+        if (this->Opt.SkipInvisibleBricks && this->In.VisibleStarts &&
+          this->In.VisibleStarts[b + 1] == this->In.VisibleStarts[b])
         {
           reason[static_cast<size_t>(b)] = 1;
           continue;
@@ -611,30 +611,27 @@ public:
     }
     if (mat.Surface)
     {
+      // |cos| of the angle between the surface and the view (clamped at 76 degrees; no
+      // normal: face-on), for the two uses below.
+      const float* n = this->In.Normal ? this->In.Normal + 3 * i : nullptr;
+      const double cosine = n ? std::max(0.25, std::fabs(n[0] * this->Cam.Direction[0] +
+                                  n[1] * this->Cam.Direction[1] + n[2] * this->Cam.Direction[2]))
+                              : 1.0;
       // Overlapping disks of one surface differ in depth by up to their diameter times the
-      // slope of the surface against the view (clamped at 76 degrees; no normal: face-on).
-      double thickness = this->Opt.SurfaceLayerThickness;
-      if (this->In.Normal && alpha < this->Threshold) // an opaque disk ends the pixel anyway
-      {
-        const float* n = this->In.Normal + 3 * i;
-        const double cosine = std::max(0.25, std::fabs(n[0] * this->Cam.Direction[0] +
-          n[1] * this->Cam.Direction[1] + n[2] * this->Cam.Direction[2]));
-        thickness += 2.0 * this->Opt.SurfaceFootprint * std::sqrt(1.0 - cosine * cosine) / cosine;
-      }
+      // slope of the surface against the view.
+      const double thickness = this->Opt.SurfaceLayerThickness +
+        2.0 * this->Opt.SurfaceFootprint * std::sqrt(1.0 - cosine * cosine) / cosine;
       // The disk lies in the surface's tangent plane, so it projects to an ellipse whose minor
       // axis, along the normal's image, is cos(angle to the view) times the radius: at a
       // silhouette the splats do not spill past the surface's outline.
       Ellipse e;
       e.A = e.C = 1.0 / (radius * radius);
-      if (this->In.Normal && radius > 1.5) // a splat of a pixel or two has no shape to speak of
+      if (n && radius > 1.5) // a splat of a pixel or two has no shape to speak of
       {
-        const float* n = this->In.Normal + 3 * i;
         const double* w = this->Cam.WorldToClip;
         const double ex = (w[0] * n[0] + w[1] * n[1] + w[2] * n[2]) * this->Cam.Width;
         const double ey = (w[4] * n[0] + w[5] * n[1] + w[6] * n[2]) * this->Cam.Height;
         const double length = std::sqrt(ex * ex + ey * ey);
-        const double cosine = std::max(0.25, std::fabs(n[0] * this->Cam.Direction[0] +
-          n[1] * this->Cam.Direction[1] + n[2] * this->Cam.Direction[2]));
         // A little wider than the exact projection: neighbours are not evenly spaced.
         const double minor = std::min(1.0, cosine + 0.1);
         if (length > 0.0 && minor < 1.0)

@@ -66,11 +66,10 @@ struct SplatInput
   const std::uint8_t* Material = nullptr;  ///< index into the materials (null: all 0)
   const SplatMaterial* Materials = nullptr;
   int NumberOfMaterials = 0;
-  /// Per brick: 0 means it cannot contribute (transparent for the transfer functions).
-  const std::uint8_t* BrickVisible = nullptr;
   /// The samples of each brick that are not transparent, when known: brick b's are
   /// BrickStarts[b] + VisibleOffsets[k] for k in [VisibleStarts[b], VisibleStarts[b + 1]), in
-  /// the brick's order. Used with SkipInvisibleBricks; null: every sample is visited.
+  /// the brick's order; a brick without any is transparent. Used with SkipInvisibleBricks;
+  /// null: every brick and every sample is visited.
   const std::int64_t* VisibleStarts = nullptr; ///< NumberOfBricks + 1 entries
   const std::uint32_t* VisibleOffsets = nullptr;
 };

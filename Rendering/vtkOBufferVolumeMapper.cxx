@@ -55,9 +55,8 @@ struct vtkOBufferVolumeMapper::Internals
   // Per component: the scalar range of its samples; per brick and component: the range of
   // its samples (min > max when it has none).
   double ComponentRange[MaximumComponents][2];
-  std::vector<float> BrickRange; // (brick * 4 + component) * 2
-  std::vector<std::uint8_t> BrickVisible;
-  // The samples that are not transparent, per brick (see obuffer::SplatInput).
+  // The samples that are not transparent, per brick (see obuffer::SplatInput); a brick
+  // without any is transparent.
   std::vector<std::int64_t> VisibleStarts;
   std::vector<std::uint32_t> VisibleOffsets;
   vtkMTimeType ClassifiedTime = 0;
@@ -190,16 +189,15 @@ bool vtkOBufferVolumeMapper::UpdateInput()
       });
     }
   }
-  // Scalar ranges per component and per brick and component: the transfer functions decide
-  // from these which bricks can be seen, without touching their samples.
+  // Scalar ranges per component (the classification tables span them), reduced over bricks.
   const vtkIdType nb = ob->GetNumberOfBricks();
   const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
-  in.BrickRange.assign(static_cast<size_t>(nb * MaximumComponents * 2), 0.0f);
+  std::vector<float> brickRange(static_cast<size_t>(nb * MaximumComponents * 2)); // (b * 4 + c) * 2
   vtkDataArray* scalars = in.Scalars;
   vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
     for (vtkIdType b = b0; b < b1; ++b)
     {
-      float* r = in.BrickRange.data() + b * MaximumComponents * 2;
+      float* r = brickRange.data() + b * MaximumComponents * 2;
       for (int c = 0; c < MaximumComponents; ++c)
       {
         r[2 * c] = VTK_FLOAT_MAX;
@@ -220,7 +218,7 @@ bool vtkOBufferVolumeMapper::UpdateInput()
     in.ComponentRange[c][1] = -VTK_DOUBLE_MAX;
     for (vtkIdType b = 0; b < nb; ++b)
     {
-      const float* r = in.BrickRange.data() + b * MaximumComponents * 2;
+      const float* r = brickRange.data() + b * MaximumComponents * 2;
       in.ComponentRange[c][0] = std::min(in.ComponentRange[c][0], static_cast<double>(r[2 * c]));
       in.ComponentRange[c][1] = std::max(in.ComponentRange[c][1], static_cast<double>(r[2 * c + 1]));
     }
@@ -361,40 +359,16 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
         static_cast<float>(exponent[c] == 1.0 ? a : 1.0 - std::pow(1.0 - a, exponent[c]));
     }
   });
-  // A brick is visible when some component's opacity is above zero somewhere in its range.
-  const vtkIdType nb = ob->GetNumberOfBricks();
-  in.BrickVisible.assign(static_cast<size_t>(nb), 0);
-  vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
-    for (vtkIdType b = b0; b < b1; ++b)
-    {
-      const float* r = in.BrickRange.data() + b * MaximumComponents * 2;
-      bool visible = false;
-      for (int c = 0; c < MaximumComponents && !visible; ++c)
-      {
-        if (!(r[2 * c] <= r[2 * c + 1]))
-        {
-          continue;
-        }
-        const int k0 = static_cast<int>(std::max(0.0, (r[2 * c] - shift[c]) * scale[c] + 0.5) );
-        const int k1 = static_cast<int>(std::min(static_cast<double>(TableSize - 1),
-          (r[2 * c + 1] - shift[c]) * scale[c] + 0.5));
-        for (int k = k0; k <= k1 && !visible; ++k)
-        {
-          visible = opacityTable[c][static_cast<size_t>(k)] > 0.0f;
-        }
-      }
-      in.BrickVisible[static_cast<size_t>(b)] = visible ? 1 : 0;
-    }
-  });
   // Per brick, the samples that are not transparent (in the brick's order), so that a brick
   // that is partly visible is walked through its visible samples only.
+  const vtkIdType nb = ob->GetNumberOfBricks();
   const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
   in.VisibleStarts.assign(static_cast<size_t>(nb) + 1, 0);
   vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
     for (vtkIdType b = b0; b < b1; ++b)
     {
       std::int64_t visible = 0;
-      for (vtkIdType i = starts[b]; i < starts[b + 1] && in.BrickVisible[static_cast<size_t>(b)]; ++i)
+      for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
       {
         visible += in.Opacity[static_cast<size_t>(i)] > 0.0f;
       }
@@ -541,7 +515,6 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   input.Material = in.Component.data();
   input.Materials = in.Materials;
   input.NumberOfMaterials = MaximumComponents;
-  input.BrickVisible = in.BrickVisible.data();
   input.VisibleStarts = in.VisibleStarts.data();
   input.VisibleOffsets = in.VisibleOffsets.data();
 
