@@ -29,15 +29,10 @@
  *                  transparent-brick skipping on and off.
  */
 #include "vtkActor.h"
-#include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
-#include "vtkColorTransferFunction.h"
-#include "vtkFixedPointVolumeRayCastMapper.h"
-#include "vtkGPUVolumeRayCastMapper.h"
 #include "vtkImageData.h"
 #include "vtkLinearSubdivisionFilter.h"
 #include "vtkMergeOBuffers.h"
-#include "vtkMetaImageReader.h"
 #include "vtkNew.h"
 #include "vtkOBJReader.h"
 #include "vtkOBuffer.h"
@@ -45,24 +40,17 @@
 #include "vtkOBufferToPolyData.h"
 #include "vtkOBufferVolumeMapper.h"
 #include "vtkPiecewiseFunction.h"
-#include "vtkPointData.h"
 #include "vtkPointGaussianMapper.h"
-#include "vtkPolyDataMapper.h"
 #include "vtkPolyDataToOBuffer.h"
 #include "vtkProperty.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
-#include "vtkTransform.h"
-#include "vtkTransformPolyDataFilter.h"
 #include "vtkTriangleFilter.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkVersion.h"
-#include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
-#include "vtkWindowToImageFilter.h"
-#include "vtkXMLPolyDataReader.h"
 
 #include "OBufferCraniumScene.h"
 
@@ -114,11 +102,7 @@ struct Scene
     this->Renderer->SetBackground(0, 0, 0);
     if (depthPeeling)
     {
-      this->Renderer->SetUseDepthPeeling(1);
-      this->Renderer->SetUseDepthPeelingForVolumes(true);
-      this->Renderer->SetMaximumNumberOfPeels(20);
-      this->Renderer->SetOcclusionRatio(0.0);
-      this->Window->SetAlphaBitPlanes(1);
+      obuffer_scene::UseDualDepthPeeling(this->Renderer, this->Window);
     }
   }
   void View(int view)
@@ -137,31 +121,10 @@ struct Scene
     this->Renderer->ResetCamera(this->Bounds);
     c->Zoom(1.3);
   }
-  vtkSmartPointer<vtkUnsignedCharArray> Pixels()
-  {
-    vtkNew<vtkWindowToImageFilter> grab;
-    grab->SetInput(this->Window);
-    grab->ReadFrontBufferOff();
-    grab->ShouldRerenderOff();
-    grab->Update();
-    auto pixels = vtkSmartPointer<vtkUnsignedCharArray>::New();
-    pixels->DeepCopy(grab->GetOutput()->GetPointData()->GetScalars());
-    return pixels;
-  }
+  vtkSmartPointer<vtkUnsignedCharArray> Pixels() { return obuffer_scene::Pixels(this->Window); }
 };
 
-double Psnr(vtkUnsignedCharArray* a, vtkUnsignedCharArray* b)
-{
-  double mse = 0.0;
-  const vtkIdType n = a->GetNumberOfValues();
-  for (vtkIdType i = 0; i < n; ++i)
-  {
-    const double d = double(a->GetValue(i)) - double(b->GetValue(i));
-    mse += d * d;
-  }
-  mse /= n;
-  return mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 200.0;
-}
+using obuffer_scene::Psnr;
 
 struct Timing
 {
@@ -288,20 +251,12 @@ vtkSmartPointer<vtkOBuffer> VolumeOBuffer(vtkImageData* ct, vtkPiecewiseFunction
 struct Ours
 {
   Scene View;
-  vtkNew<vtkOBufferVolumeMapper> Mapper;
-  vtkNew<vtkVolume> Volume;
+  vtkSmartPointer<vtkOBufferVolumeMapper> Mapper;
   Ours(const double bounds[6], vtkDataSet* ob, vtkVolumeProperty* property,
-    std::vector<int> surfaces)
+    std::initializer_list<int> surfaces)
     : View(bounds, false)
+    , Mapper(obuffer_scene::AddSplats(this->View.Renderer, ob, property, surfaces))
   {
-    this->Mapper->SetInputData(ob);
-    for (int s : surfaces)
-    {
-      this->Mapper->SetSurfaceComponent(s, true);
-    }
-    this->Volume->SetMapper(this->Mapper);
-    this->Volume->SetProperty(property);
-    this->View.Renderer->AddVolume(this->Volume);
   }
   Timing Run(const std::string& method)
   {
@@ -349,23 +304,9 @@ int main(int argc, char* argv[])
   const double ctConversion = Seconds(start);
 
   auto fixedPoint = [&](Scene& scene, double sampleDistance) {
-    vtkNew<vtkFixedPointVolumeRayCastMapper> fp;
-    fp->SetInputData(ct);
-    fp->AutoAdjustSampleDistancesOff();
-    fp->SetSampleDistance(sampleDistance);
-    vtkNew<vtkVolume> v;
-    v->SetMapper(fp);
-    v->SetProperty(ctProperty);
-    scene.Renderer->AddVolume(v);
+    obuffer_scene::AddFixedPoint(scene.Renderer, ct, ctProperty, sampleDistance);
   };
-  auto gpu = [&](Scene& scene) {
-    vtkNew<vtkGPUVolumeRayCastMapper> m;
-    m->SetInputData(ct);
-    vtkNew<vtkVolume> v;
-    v->SetMapper(m);
-    v->SetProperty(ctProperty);
-    scene.Renderer->AddVolume(v);
-  };
+  auto gpu = [&](Scene& scene) { obuffer_scene::AddGpuRayCaster(scene.Renderer, ct, ctProperty, 0.0); };
 
   Timing lutCtOn, lutCtOff;
   if (wanted(1) || wanted(5))
@@ -414,16 +355,7 @@ int main(int argc, char* argv[])
     const double mergeSeconds = Seconds(start);
     vtkOBuffer* merged = vtkOBuffer::SafeDownCast(merge->GetOutput());
     auto boneActor = [&](Scene& scene, double opacity) {
-      vtkNew<vtkPolyDataMapper> m;
-      m->SetInputData(bone);
-      m->ScalarVisibilityOff();
-      vtkNew<vtkActor> a;
-      a->SetMapper(m);
-      a->GetProperty()->SetColor(0.95, 0.92, 0.85);
-      a->GetProperty()->SetOpacity(opacity);
-      a->GetProperty()->SetAmbient(1.0);
-      a->GetProperty()->SetDiffuse(0.0);
-      scene.Renderer->AddActor(a);
+      obuffer_scene::AddActor(scene.Renderer, bone, 0.95, 0.92, 0.85, opacity, true);
     };
     for (int n : { 2, 3 })
     {

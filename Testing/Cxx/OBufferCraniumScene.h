@@ -2,25 +2,41 @@
 /**
  * @file   OBufferCraniumScene.h
  * @brief  The hybrid scene the splat mapper's reference tests and the rendering benchmark
- *         share: the cranium CT of Testing/Data/ct, its bone and skin surfaces, and the
- *         transfer functions they are drawn with. Needs OBUFFER_DATA_DIR.
+ *         share: the cranium CT of Testing/Data/ct, its bone and skin surfaces, the transfer
+ *         functions they are drawn with, and the renderers the splats are compared with
+ *         (VTK's ray casters and polygon actors) set up the same way in both. Needs
+ *         OBUFFER_DATA_DIR.
  */
 #ifndef OBufferCraniumScene_h
 #define OBufferCraniumScene_h
 
+#include "vtkActor.h"
 #include "vtkColorTransferFunction.h"
+#include "vtkFixedPointVolumeRayCastMapper.h"
+#include "vtkGPUVolumeRayCastMapper.h"
 #include "vtkImageData.h"
 #include "vtkMetaImageReader.h"
 #include "vtkNew.h"
+#include "vtkOBufferVolumeMapper.h"
 #include "vtkPiecewiseFunction.h"
+#include "vtkPointData.h"
 #include "vtkPolyData.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkProperty.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
 #include "vtkSmartPointer.h"
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
 #include "vtkTriangleFilter.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
+#include "vtkWindowToImageFilter.h"
 #include "vtkXMLPolyDataReader.h"
 
+#include <cmath>
+#include <initializer_list>
 #include <string>
 
 namespace obuffer_scene
@@ -84,6 +100,111 @@ inline void SurfaceFunctions(
   opacity->AddPoint(1e6, alpha);
   property->SetColor(component, color);
   property->SetScalarOpacity(component, opacity);
+}
+
+/// A volume drawn by `mapper` with `property` in `renderer`.
+inline void AddVolume(vtkRenderer* renderer, vtkAbstractVolumeMapper* mapper, vtkVolumeProperty* property)
+{
+  vtkNew<vtkVolume> volume;
+  volume->SetMapper(mapper);
+  volume->SetProperty(property);
+  renderer->AddVolume(volume);
+}
+
+/// VTK's CPU ray caster on `image` at a fixed sample distance (no interactive adjustment).
+inline void AddFixedPoint(vtkRenderer* renderer, vtkImageData* image, vtkVolumeProperty* property,
+  double sampleDistance)
+{
+  vtkNew<vtkFixedPointVolumeRayCastMapper> mapper;
+  mapper->SetInputData(image);
+  mapper->AutoAdjustSampleDistancesOff();
+  mapper->SetSampleDistance(sampleDistance);
+  AddVolume(renderer, mapper, property);
+}
+
+/// VTK's GPU ray caster on `image`; sampleDistance 0 keeps its default (automatic).
+inline void AddGpuRayCaster(vtkRenderer* renderer, vtkImageData* image, vtkVolumeProperty* property,
+  double sampleDistance)
+{
+  vtkNew<vtkGPUVolumeRayCastMapper> mapper;
+  mapper->SetInputData(image);
+  if (sampleDistance > 0.0)
+  {
+    mapper->AutoAdjustSampleDistancesOff();
+    mapper->SetSampleDistance(sampleDistance);
+  }
+  AddVolume(renderer, mapper, property);
+}
+
+/// What VTK needs for translucent geometry inside a volume: dual depth peeling for volumes.
+inline void UseDualDepthPeeling(vtkRenderer* renderer, vtkRenderWindow* window)
+{
+  renderer->SetUseDepthPeeling(1);
+  renderer->SetUseDepthPeelingForVolumes(true);
+  renderer->SetMaximumNumberOfPeels(20);
+  renderer->SetOcclusionRatio(0.0);
+  window->SetAlphaBitPlanes(1);
+}
+
+/// A polygonal actor in one colour; `unlit` draws it flat (ambient only), as the unshaded
+/// surface components of the splats are.
+inline void AddActor(vtkRenderer* renderer, vtkPolyData* surface, double r, double g, double b,
+  double opacity, bool unlit)
+{
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(surface);
+  mapper->ScalarVisibilityOff();
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(r, g, b);
+  actor->GetProperty()->SetOpacity(opacity);
+  if (unlit)
+  {
+    actor->GetProperty()->SetAmbient(1.0);
+    actor->GetProperty()->SetDiffuse(0.0);
+  }
+  renderer->AddActor(actor);
+}
+
+/// vtkOBufferVolumeMapper on `input`, the listed components drawn as surfaces.
+inline vtkSmartPointer<vtkOBufferVolumeMapper> AddSplats(vtkRenderer* renderer, vtkDataSet* input,
+  vtkVolumeProperty* property, std::initializer_list<int> surfaces)
+{
+  auto mapper = vtkSmartPointer<vtkOBufferVolumeMapper>::New();
+  mapper->SetInputData(input);
+  for (int component : surfaces)
+  {
+    mapper->SetSurfaceComponent(component, true);
+  }
+  AddVolume(renderer, mapper, property);
+  return mapper;
+}
+
+/// The window's last frame (back buffer, not rendered again), RGB.
+inline vtkSmartPointer<vtkUnsignedCharArray> Pixels(vtkRenderWindow* window)
+{
+  vtkNew<vtkWindowToImageFilter> grab;
+  grab->SetInput(window);
+  grab->ReadFrontBufferOff();
+  grab->ShouldRerenderOff();
+  grab->Update();
+  auto pixels = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  pixels->DeepCopy(grab->GetOutput()->GetPointData()->GetScalars());
+  return pixels;
+}
+
+/// Peak signal-to-noise ratio of two images of 8-bit channels, in dB (200 when equal).
+inline double Psnr(vtkUnsignedCharArray* a, vtkUnsignedCharArray* b)
+{
+  double mse = 0.0;
+  const vtkIdType n = a->GetNumberOfValues();
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    const double d = double(a->GetValue(i)) - double(b->GetValue(i));
+    mse += d * d;
+  }
+  mse /= n;
+  return mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 200.0;
 }
 } // namespace obuffer_scene
 

@@ -8,22 +8,16 @@
 //  (d) the cranium CT with its own bone (opaque) and skin (translucent) surfaces merged, the
 //      hybrid scene of the demo, against the GPU ray caster with the surfaces as actors.
 // PSNR thresholds are stated per case; the baselines use VTK 9.1's image difference at 10.
-#include "vtkActor.h"
 #include "vtkCamera.h"
-#include "vtkFixedPointVolumeRayCastMapper.h"
-#include "vtkGPUVolumeRayCastMapper.h"
 #include "vtkImageData.h"
 #include "vtkMergeOBuffers.h"
 #include "vtkNew.h"
 #include "vtkOBuffer.h"
 #include "vtkImageDataToOBuffer.h"
-#include "vtkOBufferVolumeMapper.h"
 #include "vtkPNGWriter.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
-#include "vtkPolyDataMapper.h"
 #include "vtkPolyDataToOBuffer.h"
-#include "vtkProperty.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkSmartPointer.h"
@@ -31,9 +25,7 @@
 #include "vtkTesting.h"
 #include "vtkTriangleFilter.h"
 #include "vtkUnsignedCharArray.h"
-#include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
-#include "vtkWindowToImageFilter.h"
 
 #include "OBufferCraniumScene.h"
 
@@ -46,10 +38,7 @@ namespace
 {
 constexpr int Size = 512;
 
-using obuffer_scene::Cranium;
-using obuffer_scene::CraniumSurface;
-using obuffer_scene::CtFunctions;
-using obuffer_scene::SurfaceFunctions;
+using namespace obuffer_scene;
 
 vtkSmartPointer<vtkOBuffer> CtOBuffer(vtkImageData* ct, vtkVolumeProperty* property)
 {
@@ -73,15 +62,6 @@ struct Picture
     this->Window->AddRenderer(this->Renderer);
     this->Renderer->SetBackground(0, 0, 0);
   }
-  /// What the GPU references need for translucent geometry inside a volume.
-  void DualDepthPeeling()
-  {
-    this->Renderer->SetUseDepthPeeling(1);
-    this->Renderer->SetUseDepthPeelingForVolumes(true);
-    this->Renderer->SetMaximumNumberOfPeels(20);
-    this->Renderer->SetOcclusionRatio(0.0);
-    this->Window->SetAlphaBitPlanes(1);
-  }
   void Camera(const double bounds[6])
   {
     this->Renderer->ResetCamera(bounds);
@@ -95,12 +75,7 @@ struct Picture
   vtkSmartPointer<vtkUnsignedCharArray> Pixels()
   {
     this->Window->Render();
-    vtkNew<vtkWindowToImageFilter> grab;
-    grab->SetInput(this->Window);
-    grab->Update();
-    auto pixels = vtkSmartPointer<vtkUnsignedCharArray>::New();
-    pixels->DeepCopy(grab->GetOutput()->GetPointData()->GetScalars());
-    return pixels;
+    return obuffer_scene::Pixels(this->Window);
   }
 };
 
@@ -115,19 +90,6 @@ void Save(vtkUnsignedCharArray* pixels, const std::string& name)
   writer->SetInputData(image);
   writer->SetFileName((std::string(OBUFFER_TEMP_DIR) + "/" + name + ".png").c_str());
   writer->Write();
-}
-
-double Psnr(vtkUnsignedCharArray* a, vtkUnsignedCharArray* b)
-{
-  double mse = 0.0;
-  const vtkIdType n = a->GetNumberOfValues();
-  for (vtkIdType i = 0; i < n; ++i)
-  {
-    const double d = double(a->GetValue(i)) - double(b->GetValue(i));
-    mse += d * d;
-  }
-  mse /= n;
-  return mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 200.0;
 }
 
 void ExpectBaseline(vtkRenderWindow* window, const std::string& name)
@@ -179,24 +141,12 @@ TEST(SplatMapperReferences, CtAgainstFixedPoint)
   ct->GetBounds(bounds);
 
   Picture reference;
-  vtkNew<vtkFixedPointVolumeRayCastMapper> fixedPoint;
-  fixedPoint->SetInputData(ct);
-  fixedPoint->AutoAdjustSampleDistancesOff();
-  fixedPoint->SetSampleDistance(0.25);
-  vtkNew<vtkVolume> referenceVolume;
-  referenceVolume->SetMapper(fixedPoint);
-  referenceVolume->SetProperty(property);
-  reference.Renderer->AddVolume(referenceVolume);
+  AddFixedPoint(reference.Renderer, ct, property, 0.25);
   reference.Camera(bounds);
   auto expected = reference.Pixels();
 
   Picture ours;
-  vtkNew<vtkOBufferVolumeMapper> mapper;
-  mapper->SetInputData(CtOBuffer(ct, property));
-  vtkNew<vtkVolume> volume;
-  volume->SetMapper(mapper);
-  volume->SetProperty(property);
-  ours.Renderer->AddVolume(volume);
+  AddSplats(ours.Renderer, CtOBuffer(ct, property), property, {});
   ours.Camera(bounds);
   Compare(ours, expected, "SplatCtAlone", "(a) against FixedPoint", 28.0);
 }
@@ -213,36 +163,16 @@ TEST(SplatMapperReferences, OpaqueSurfaceThroughCt)
   // Through the skin on the side the camera sees: part in air, part behind soft tissue.
   const double center[3] = { 0.62 * bounds[1], 0.1 * bounds[3], 0.5 * bounds[5] };
   auto sphere = Sphere(center, 35.0);
-  auto addSphere = [&](vtkRenderer* renderer) {
-    vtkNew<vtkPolyDataMapper> m;
-    m->SetInputData(sphere);
-    vtkNew<vtkActor> actor;
-    actor->SetMapper(m);
-    actor->GetProperty()->SetColor(0.2, 0.5, 1.0);
-    renderer->AddActor(actor);
-  };
 
   Picture reference;
-  vtkNew<vtkFixedPointVolumeRayCastMapper> fixedPoint;
-  fixedPoint->SetInputData(ct);
-  fixedPoint->AutoAdjustSampleDistancesOff();
-  fixedPoint->SetSampleDistance(0.25);
-  vtkNew<vtkVolume> referenceVolume;
-  referenceVolume->SetMapper(fixedPoint);
-  referenceVolume->SetProperty(property);
-  reference.Renderer->AddVolume(referenceVolume);
-  addSphere(reference.Renderer);
+  AddFixedPoint(reference.Renderer, ct, property, 0.25);
+  AddActor(reference.Renderer, sphere, 0.2, 0.5, 1.0, 1.0, false);
   reference.Camera(bounds);
   auto expected = reference.Pixels();
 
   Picture ours;
-  vtkNew<vtkOBufferVolumeMapper> mapper;
-  mapper->SetInputData(CtOBuffer(ct, property));
-  vtkNew<vtkVolume> volume;
-  volume->SetMapper(mapper);
-  volume->SetProperty(property);
-  ours.Renderer->AddVolume(volume);
-  addSphere(ours.Renderer);
+  AddSplats(ours.Renderer, CtOBuffer(ct, property), property, {});
+  AddActor(ours.Renderer, sphere, 0.2, 0.5, 1.0, 1.0, false);
   ours.Camera(bounds);
   Compare(ours, expected, "SplatCtOpaqueSurface", "(b) against FixedPoint + actor", 28.0);
 }
@@ -263,42 +193,20 @@ TEST(SplatMapperReferences, TranslucentSurfaceInsideCt)
   auto sphere = Sphere(center, 40.0);
 
   Picture reference;
-  reference.DualDepthPeeling();
-  vtkNew<vtkGPUVolumeRayCastMapper> gpu;
-  gpu->SetInputData(ct);
-  gpu->AutoAdjustSampleDistancesOff();
-  gpu->SetSampleDistance(0.25);
+  UseDualDepthPeeling(reference.Renderer, reference.Window);
   vtkNew<vtkVolumeProperty> ctOnly;
   CtFunctions(ctOnly, 0);
-  vtkNew<vtkVolume> referenceVolume;
-  referenceVolume->SetMapper(gpu);
-  referenceVolume->SetProperty(ctOnly);
-  reference.Renderer->AddVolume(referenceVolume);
-  vtkNew<vtkPolyDataMapper> sphereMapper;
-  sphereMapper->SetInputData(sphere);
-  vtkNew<vtkActor> actor;
-  actor->SetMapper(sphereMapper);
-  actor->GetProperty()->SetColor(0.2, 0.6, 1.0);
-  actor->GetProperty()->SetOpacity(0.5);
-  actor->GetProperty()->SetAmbient(1.0);
-  actor->GetProperty()->SetDiffuse(0.0);
-  reference.Renderer->AddActor(actor);
+  AddGpuRayCaster(reference.Renderer, ct, ctOnly, 0.25);
+  AddActor(reference.Renderer, sphere, 0.2, 0.6, 1.0, 0.5, true);
   reference.Camera(bounds);
   auto expected = reference.Pixels();
 
   Picture ours;
-  auto ctObuffer = CtOBuffer(ct, property);
   vtkNew<vtkMergeOBuffers> merge;
-  merge->AddInputData(ctObuffer);
+  merge->AddInputData(CtOBuffer(ct, property));
   merge->AddInputData(sphere); // converted on the way, onto the CT's grid
   merge->Update();
-  vtkNew<vtkOBufferVolumeMapper> mapper;
-  mapper->SetInputConnection(merge->GetOutputPort());
-  mapper->SetSurfaceComponent(1, true);
-  vtkNew<vtkVolume> volume;
-  volume->SetMapper(mapper);
-  volume->SetProperty(property);
-  ours.Renderer->AddVolume(volume);
+  AddSplats(ours.Renderer, merge->GetOutput(), property, { 1 });
   ours.Camera(bounds);
   Compare(ours, expected, "SplatCtTranslucentSurface",
     "(c) against the GPU ray caster with depth peeling", 24.0);
@@ -318,31 +226,12 @@ TEST(SplatMapperReferences, CraniumWithBoneAndSkin)
   ct->GetBounds(bounds);
 
   Picture reference;
-  reference.DualDepthPeeling();
-  vtkNew<vtkGPUVolumeRayCastMapper> gpu;
-  gpu->SetInputData(ct);
-  gpu->AutoAdjustSampleDistancesOff();
-  gpu->SetSampleDistance(0.25);
+  UseDualDepthPeeling(reference.Renderer, reference.Window);
   vtkNew<vtkVolumeProperty> ctOnly;
   CtFunctions(ctOnly, 0);
-  vtkNew<vtkVolume> referenceVolume;
-  referenceVolume->SetMapper(gpu);
-  referenceVolume->SetProperty(ctOnly);
-  reference.Renderer->AddVolume(referenceVolume);
-  for (auto* s : { bone.Get(), skin.Get() })
-  {
-    vtkNew<vtkPolyDataMapper> m;
-    m->SetInputData(s);
-    m->ScalarVisibilityOff();
-    vtkNew<vtkActor> actor;
-    actor->SetMapper(m);
-    const bool isBone = s == bone.Get();
-    actor->GetProperty()->SetColor(isBone ? 0.95 : 0.9, isBone ? 0.92 : 0.6, isBone ? 0.85 : 0.5);
-    actor->GetProperty()->SetOpacity(isBone ? 1.0 : 0.25);
-    actor->GetProperty()->SetAmbient(1.0);
-    actor->GetProperty()->SetDiffuse(0.0);
-    reference.Renderer->AddActor(actor);
-  }
+  AddGpuRayCaster(reference.Renderer, ct, ctOnly, 0.25);
+  AddActor(reference.Renderer, bone, 0.95, 0.92, 0.85, 1.0, true);
+  AddActor(reference.Renderer, skin, 0.9, 0.6, 0.5, 0.25, true);
   reference.Camera(bounds);
   auto expected = reference.Pixels();
 
@@ -352,14 +241,7 @@ TEST(SplatMapperReferences, CraniumWithBoneAndSkin)
   merge->AddInputData(bone);
   merge->AddInputData(skin);
   merge->Update();
-  vtkNew<vtkOBufferVolumeMapper> mapper;
-  mapper->SetInputConnection(merge->GetOutputPort());
-  mapper->SetSurfaceComponent(1, true);
-  mapper->SetSurfaceComponent(2, true);
-  vtkNew<vtkVolume> volume;
-  volume->SetMapper(mapper);
-  volume->SetProperty(property);
-  ours.Renderer->AddVolume(volume);
+  AddSplats(ours.Renderer, merge->GetOutput(), property, { 1, 2 });
   ours.Camera(bounds);
   // 23.0 dB here: the bone and skin caps of the cut CT slab coincide and z-fight.
   Compare(ours, expected, "SplatCraniumBoneSkin",
