@@ -783,15 +783,6 @@ bool vtkImageDataToOBuffer::ConvertVolume(
                                                           : vtkOBufferBuilder::KEEP_NEAREST);
   builder->SetNumberOfSamples(m);
   std::atomic<vtkIdType> dropped(0);
-  const double* h = image->GetSpacing();
-  const double* o = image->GetOrigin();
-  double direction[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
-  const bool rotated = !IsIdentity(image->GetDirectionMatrix());
-  if (rotated)
-  {
-    std::copy(image->GetDirectionMatrix()->GetData(), image->GetDirectionMatrix()->GetData() + 9,
-      direction);
-  }
   vtkSMPTools::For(0, m, [&](vtkIdType begin, vtkIdType end) {
     vtkIdType out = 0;
     for (vtkIdType s = begin; s < end; ++s)
@@ -806,16 +797,11 @@ bool vtkImageDataToOBuffer::ConvertVolume(
         builder->SetSample(s, ijk, zero);
         continue;
       }
-      double u[3], x[3];
-      for (int a = 0; a < 3; ++a)
-      {
-        u[a] = static_cast<double>(ijk[a] + e[2 * a]) * h[a];
-      }
-      for (int a = 0; a < 3; ++a)
-      {
-        x[a] = o[a] + direction[3 * a] * u[0] + direction[3 * a + 1] * u[1] +
-          direction[3 * a + 2] * u[2];
-      }
+      // The voxel's physical position (origin, direction and spacing; read-only, so safe
+      // from every thread).
+      double x[3];
+      image->TransformIndexToPhysicalPoint(static_cast<int>(ijk[0] + e[0]),
+        static_cast<int>(ijk[1] + e[2]), static_cast<int>(ijk[2] + e[4]), x);
       out += builder->SetSample(s, x) ? 0 : 1;
     }
     dropped += out;
@@ -875,10 +861,14 @@ bool vtkImageDataToOBuffer::ConvertVolume(
   vtkNew<vtkFloatArray> magnitudes;
   magnitudes->SetName(GradientMagnitudeArrayName());
   magnitudes->SetNumberOfTuples(m);
+  // Gradients are taken along the index axes; a rotated image's turn into world axes by the
+  // inverse transpose of its direction matrix.
+  const double* h = image->GetSpacing();
+  const bool rotated = !IsIdentity(image->GetDirectionMatrix());
   double inverseTranspose[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
   if (rotated)
   {
-    vtkMatrix3x3::Invert(direction, inverseTranspose);
+    vtkMatrix3x3::Invert(image->GetDirectionMatrix()->GetData(), inverseTranspose);
     vtkMatrix3x3::Transpose(inverseTranspose, inverseTranspose);
   }
   switch (dataType)
