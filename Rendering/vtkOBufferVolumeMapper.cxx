@@ -6,7 +6,6 @@
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
 #include "vtkFloatArray.h"
-#include "vtkSmartPointer.h"
 #include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkMatrix4x4.h"
@@ -43,8 +42,7 @@ struct vtkOBufferVolumeMapper::Internals
 {
   vtkNew<vtkOBuffer> OBuffer;
   vtkMTimeType InputTime = 0;
-  vtkDataArray* Scalars = nullptr;
-  vtkSmartPointer<vtkFloatArray> ZeroScalars; // the scalars of an O-buffer without any
+  vtkDataArray* Scalars = nullptr; // null: every sample's scalar is 0
   vtkDataArray* Source = nullptr;
   vtkDataArray* Gradient = nullptr; // scalar gradient magnitude per world unit, optional
   std::vector<float> Normals; // float copy of the input's "Normals", when present
@@ -142,17 +140,9 @@ bool vtkOBufferVolumeMapper::UpdateInput()
     return false;
   }
   vtkOBuffer* ob = in.OBuffer;
+  // Without point scalars (a surface or point cloud converted without arrays) every sample
+  // has scalar 0: it takes its component's colour and opacity at 0 (Solid Color in ParaView).
   in.Scalars = ob->GetPointData()->GetScalars();
-  in.ZeroScalars = nullptr;
-  if (!in.Scalars)
-  {
-    // A surface or point cloud converted without arrays: every sample has scalar 0, so it
-    // takes its component's colour and opacity at 0 (Solid Color in ParaView).
-    in.ZeroScalars = vtkSmartPointer<vtkFloatArray>::New();
-    in.ZeroScalars->SetNumberOfValues(ob->GetNumberOfSamples());
-    in.ZeroScalars->Fill(0.0);
-    in.Scalars = in.ZeroScalars;
-  }
   in.Source = this->SourceArrayName ? ob->GetPointData()->GetArray(this->SourceArrayName) : nullptr;
   in.Gradient = this->GradientMagnitudeArrayName && *this->GradientMagnitudeArrayName
     ? ob->GetPointData()->GetArray(this->GradientMagnitudeArrayName)
@@ -206,7 +196,7 @@ bool vtkOBufferVolumeMapper::UpdateInput()
       for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
       {
         const int c = in.Component[static_cast<size_t>(i)];
-        const float s = static_cast<float>(scalars->GetComponent(i, 0));
+        const float s = scalars ? static_cast<float>(scalars->GetComponent(i, 0)) : 0.0f;
         r[2 * c] = std::min(r[2 * c], s);
         r[2 * c + 1] = std::max(r[2 * c + 1], s);
       }
@@ -317,7 +307,7 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
     for (vtkIdType i = b; i < e; ++i)
     {
       const int c = in.Component[static_cast<size_t>(i)];
-      double s = scalars->GetComponent(i, 0);
+      double s = scalars ? scalars->GetComponent(i, 0) : 0.0;
       float* rgb = in.Color.data() + 3 * i;
       double a;
       if (!std::isfinite(s))
