@@ -387,9 +387,10 @@ check(volume_info.GetNumberOfPoints() == voxels,
       "Volume To O-Buffer keeps %d samples of %d voxels (no range set: all)"
       % (volume_info.GetNumberOfPoints(), voxels))
 ct_bounds, ob_bounds = ct.GetDataInformation().GetBounds(), volume_info.GetBounds()
-# Zero offsets quantized with 8 bits decode 2^-9 cells high (vtkImageDataToOBuffer.h).
+# Zero offsets quantized with 8 bits decode 2^-9 cells high (vtkImageDataToOBuffer.h): the
+# bounds move by exactly that, up to rounding.
 spacing = (3.2, 3.2, 3.2, 3.2, 1.5, 1.5)
-check(all(abs(a - b) <= h / 256 for a, b, h in zip(ct_bounds, ob_bounds, spacing)),
+check(all(abs(a - b) <= h / 512 * (1 + 1e-9) for a, b, h in zip(ct_bounds, ob_bounds, spacing)),
       "the volume O-buffer's bounds %s differ from the CT's %s" % (ob_bounds, ct_bounds))
 check(volume_info.GetPointDataInformation().GetArrayInformation("GradientMagnitude") is not None,
       "Volume To O-Buffer gives no GradientMagnitude array")
