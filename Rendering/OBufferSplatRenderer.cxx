@@ -12,6 +12,15 @@ namespace obuffer
 namespace
 {
 using Vec4 = std::array<double, 4>;
+/// Four floats in one SSE register (GCC/Clang vector extension): a sample's clip coordinates.
+/// Per-sample warping adds small table entries to a row origin computed in double, so float
+/// loses nothing that matters on screen even for grids far from the world origin.
+typedef float Float4 __attribute__((vector_size(16)));
+inline Float4 ToFloat4(const Vec4& v)
+{
+  return Float4{ static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]),
+    static_cast<float>(v[3]) };
+}
 
 inline Vec4 Add(const Vec4& a, const Vec4& b)
 {
@@ -34,9 +43,9 @@ struct GaussianTable
       Value[i] = static_cast<float>(std::exp(-0.5 * 4.0 * i / Size));
     }
   }
-  float operator()(double x) const
+  float operator()(float x) const
   {
-    const int i = static_cast<int>(x * (Size / 4.0));
+    const int i = static_cast<int>(x * (Size / 4.0f));
     return i > Size ? 0.0f : Value[i];
   }
 };
@@ -89,15 +98,17 @@ void AxisOrder(std::int64_t g0, int edge, bool parallel, double e, double d, int
 
 /// floor and ceil to int without a libm call (x86-64's baseline, SSE2, has no rounding
 /// instruction, and these run several times per sample); clamped to +-2e9 first.
-inline int FloorToInt(double x)
+template <typename Real>
+inline int FloorToInt(Real x)
 {
-  x = std::max(-2e9, std::min(2e9, x));
+  x = std::max(Real(-2e9), std::min(Real(2e9), x));
   const int i = static_cast<int>(x);
   return i - (x < i);
 }
-inline int CeilToInt(double x)
+template <typename Real>
+inline int CeilToInt(Real x)
 {
-  x = std::max(-2e9, std::min(2e9, x));
+  x = std::max(Real(-2e9), std::min(Real(2e9), x));
   const int i = static_cast<int>(x);
   return i + (x > i);
 }
@@ -129,6 +140,7 @@ public:
       this->Step[a] = { m[a] * g.Spacing[a], m[4 + a] * g.Spacing[a], m[8 + a] * g.Spacing[a],
         m[12 + a] * g.Spacing[a] };
     }
+    this->StepX = ToFloat4(this->Step[0]);
     // Equation 2's tables: the clip-space displacement of every quantized offset, per axis
     // and per refinement level (adaptive O-buffers quantize a level-L sample with b + L bits).
     if (g.BitsPerAxis > 0)
@@ -146,7 +158,7 @@ public:
           for (int q = 0; q < count; ++q)
           {
             table[static_cast<size_t>(q)] =
-              Scale(this->Step[a], DequantizeOffset(static_cast<std::uint32_t>(q), bits));
+              ToFloat4(Scale(this->Step[a], DequantizeOffset(static_cast<std::uint32_t>(q), bits)));
           }
         }
       }
@@ -162,8 +174,12 @@ public:
     const double h = std::cbrt(volume);
     const double hmax =
       std::max({ g.Spacing[0], g.Spacing[1], g.Dimension == 3 ? g.Spacing[2] : 0.0 });
-    this->CellPixels = std::max(sx, sy) * h;
+    this->CellPixels = static_cast<float>(std::max(sx, sy) * h);
     this->SurfaceCellPixels = std::max(sx, sy) * hmax;
+    this->DiskPixels = static_cast<float>(opt.SurfaceFootprint * this->SurfaceCellPixels);
+    this->SigmaPerCell = static_cast<float>(0.6 * opt.VolumeFootprint);
+    this->HalfWidth = 0.5f * static_cast<float>(cam.Width);
+    this->HalfHeight = 0.5f * static_cast<float>(cam.Height);
     // Surface layers (CompositeDisk): distance along the view is measured by clip w (perspective)
     // or clip z (parallel), both affine in the world position; LayerScale is one cell of it.
     const double* row = cam.Parallel ? m + 8 : m + 12;
@@ -362,7 +378,7 @@ public:
       return true;
     }
   };
-  static constexpr int TileSize = 16;
+  static constexpr int TileSize = 4;
 
   /// Composite every brick that touches rows [y0, y1).
   void RenderStrip(int y0, int y1, SplatStatistics& stats) const
@@ -473,6 +489,7 @@ public:
         {
           rowClip = Add(rowClip, Scale(this->Step[2], z));
         }
+        const Float4 rowClipFloat = ToFloat4(rowClip);
         // Along x: outward from the eye (or along the view direction), cells of one row are
         // sorted by x, so split the row where the eye is and walk both halves.
         std::int64_t split = r0;
@@ -496,7 +513,7 @@ public:
           {
             k = ex - column(left) <= column(right) - ex ? left-- : right++;
           }
-          this->Splat(sample(k), fb, rowClip, z, y, y0, y1, strip, stats);
+          this->Splat(sample(k), fb, rowClipFloat, z, y, y0, y1, strip, stats);
           if (this->Opt.EarlyTermination && strip.Open <= 0)
           {
             return;
@@ -507,7 +524,7 @@ public:
   }
 
   /// Warp one sample and composite its footprint into rows [y0, y1).
-  void Splat(std::int64_t i, const FrameBrick& fb, const Vec4& rowOrigin, int z, int y, int y0,
+  void Splat(std::int64_t i, const FrameBrick& fb, const Float4& rowOrigin, int z, int y, int y0,
     int y1, StripState& strip, SplatStatistics& stats) const
   {
     const float alpha = this->In.Opacity[i];
@@ -518,17 +535,17 @@ public:
     const Grid& g = this->In.BaseGrid;
     const int d = g.Dimension;
     const int x = this->In.LocalIndex[i] & static_cast<int>(g.BrickEdge() - 1);
-    Vec4 c;
+    Float4 c;
     if (this->Opt.LookupTableWarping && g.BitsPerAxis > 0)
     {
       // start + x xincr + y yincr + z zincr + table[u] + table[v] + table[w]
-      c = Add(rowOrigin, Scale(this->Step[0], x));
+      c = rowOrigin + this->StepX * static_cast<float>(x);
       const auto& tables = this->Table[this->In.Levels ? this->In.Levels[i] : 0];
       for (int a = 0; a < d; ++a)
       {
         const std::uint32_t q = this->In.Offsets8 ? this->In.Offsets8[d * i + a]
                                                   : this->In.Offsets16[d * i + a];
-        c = Add(c, tables[a][q]);
+        c += tables[a][q];
       }
     }
     else
@@ -557,7 +574,8 @@ public:
       const double* m = this->Cam.WorldToClip;
       for (int r = 0; r < 4; ++r)
       {
-        c[r] = m[4 * r] * world[0] + m[4 * r + 1] * world[1] + m[4 * r + 2] * world[2] + m[4 * r + 3];
+        c[r] = static_cast<float>(
+          m[4 * r] * world[0] + m[4 * r + 1] * world[1] + m[4 * r + 2] * world[2] + m[4 * r + 3]);
       }
     }
     ++stats.SamplesWarped;
@@ -565,31 +583,39 @@ public:
     {
       return; // behind the eye, before the near plane or beyond the far plane
     }
-    const double inv = 1.0 / c[3];
-    const double sx = (c[0] * inv + 1.0) * 0.5 * this->Cam.Width - 0.5;
-    const double sy = (c[1] * inv + 1.0) * 0.5 * this->Cam.Height - 0.5;
-    const float depth = static_cast<float>((c[2] * inv + 1.0) * 0.5);
-    const double cell = this->CellPixels * inv; // projected cell size, pixels
+    const float inv = 1.0f / c[3];
+    const float sx = (c[0] * inv + 1.0f) * this->HalfWidth - 0.5f;
+    const float sy = (c[1] * inv + 1.0f) * this->HalfHeight - 0.5f;
+    const float depth = (c[2] * inv + 1.0f) * 0.5f;
     const int m = this->In.Material ? this->In.Material[i] : 0;
     const SplatMaterial& mat = this->In.Materials[m];
-    double radius, sigma2 = 1.0, normalization = 1.0;
+    float radius, sigma2 = 1.0f, normalization = 1.0f;
     if (mat.Surface)
     {
-      radius = std::max(0.5, this->Opt.SurfaceFootprint * this->SurfaceCellPixels * inv);
+      radius = std::max(0.5f, this->DiskPixels * inv);
     }
     else
     {
       // Normalized over the projected cell, so a layer of samples sums to one.
-      const double sigma = std::max(0.5, 0.6 * this->Opt.VolumeFootprint * cell);
+      const float cell = this->CellPixels * inv; // projected cell size, pixels
+      const float sigma = std::max(0.5f, this->SigmaPerCell * cell);
       sigma2 = sigma * sigma;
-      radius = std::min(31.0, 2.0 * sigma);
-      normalization = std::min(1.0, cell * cell / (2.0 * 3.14159265358979 * sigma2));
+      radius = std::min(31.0f, 2.0f * sigma);
+      normalization = std::min(1.0f, cell * cell / (2.0f * 3.14159265f * sigma2));
     }
     const int py0 = std::max(y0, CeilToInt(sy - radius));
     const int py1 = std::min(y1 - 1, FloorToInt(sy + radius));
     const int px0 = std::max(0, CeilToInt(sx - radius));
     const int px1 = std::min(this->Cam.Width - 1, FloorToInt(sx + radius));
     if (py0 > py1 || px0 > px1)
+    {
+      return;
+    }
+    // A small disk over pixels that are all opaque or behind the opaque geometry already (most
+    // samples of an opaque surface, several of which fall on each pixel) adds nothing: leave
+    // before the colour, shading and shape are worked out.
+    if (mat.Surface && (px1 - px0 + 1) * (py1 - py0 + 1) <= 16 &&
+      !this->AnyOpen(px0, px1, py0, py1, depth))
     {
       return;
     }
@@ -655,6 +681,26 @@ public:
     }
   }
 
+  /// Whether a pixel of the rectangle can still take colour at this depth.
+  bool AnyOpen(int px0, int px1, int py0, int py1, float depth) const
+  {
+    const int width = this->Cam.Width;
+    for (int py = py0; py <= py1; ++py)
+    {
+      const std::int64_t first = static_cast<std::int64_t>(py) * width;
+      const float* pixel = this->Image + 4 * first;
+      const float* z = this->Cam.Depth ? this->Cam.Depth + first : nullptr;
+      for (int px = px0; px <= px1; ++px)
+      {
+        if (pixel[4 * px + 3] < this->Threshold && !(z && depth >= z[px]))
+        {
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
   /// "Over", front to back, premultiplied; returns true when the pixel just became opaque.
   inline bool Over(float* pixel, float a, const float rgb[3]) const
   {
@@ -667,7 +713,7 @@ public:
   }
 
   /// A Gaussian footprint: separable, so one exp table lookup per row and per column.
-  void CompositeGaussian(double sx, double sy, double sigma2, double normalization, int px0,
+  void CompositeGaussian(float sx, float sy, float sigma2, float normalization, int px0,
     int px1, int py0, int py1, float depth, float alpha, const float rgb[3],
     StripState& strip) const
   {
@@ -685,23 +731,23 @@ public:
 
   /// The pixel loop, without the depth test when no opaque geometry is drawn.
   template <bool DepthTest>
-  void CompositeGaussianRows(double sx, double sy, double sigma2, double normalization, int px0,
+  void CompositeGaussianRows(float sx, float sy, float sigma2, float normalization, int px0,
     int px1, int py0, int py1, float depth, float alpha, const float rgb[3],
     StripState& strip) const
   {
     float gx[64];
     const int nx = std::min(64, px1 - px0 + 1);
-    const double inverse = 1.0 / sigma2;
+    const float inverse = 1.0f / sigma2;
     for (int k = 0; k < nx; ++k)
     {
-      const double dx = px0 + k - sx;
+      const float dx = static_cast<float>(px0 + k) - sx;
       gx[k] = Gauss(dx * dx * inverse);
     }
-    const float scale = static_cast<float>(alpha * normalization);
+    const float scale = alpha * normalization;
     const int width = this->Cam.Width;
     for (int py = py0; py <= py1; ++py)
     {
-      const double dy = py - sy;
+      const float dy = static_cast<float>(py) - sy;
       const float gy = scale * Gauss(dy * dy * inverse);
       if (gy < 1e-4f)
       {
@@ -791,9 +837,13 @@ private:
   float Threshold = 0.995f;
   Vec4 Origin;
   Vec4 Step[3];
-  std::vector<std::array<std::vector<Vec4>, 3>> Table; // [level][axis][quantized offset]
-  double CellPixels = 1.0;
-  double SurfaceCellPixels = 1.0;
+  Float4 StepX;                                          // Step[0] in float
+  std::vector<std::array<std::vector<Float4>, 3>> Table; // [level][axis][quantized offset]
+  float CellPixels = 1.0f;       // projected cell edge (cube root of its volume) at w = 1
+  double SurfaceCellPixels = 1.0; // projected largest cell edge at w = 1
+  float DiskPixels = 1.0f;        // surface disk radius at w = 1
+  float SigmaPerCell = 0.45f;     // Gaussian sigma per projected cell
+  float HalfWidth = 0.5f, HalfHeight = 0.5f;
   double EyeGrid[3];
   // Per pixel, the last surface composited (CompositeDisk); strips own disjoint rows.
   mutable std::vector<float> LayerDepth;
