@@ -378,7 +378,7 @@ public:
       return true;
     }
   };
-  static constexpr int TileSize = 4;
+  static constexpr int TileSize = 8;
 
   /// Composite every brick that touches rows [y0, y1).
   void RenderStrip(int y0, int y1, SplatStatistics& stats) const

@@ -20,7 +20,7 @@
  * - Skipping: bricks marked invisible (transparent for the transfer function) are never
  *   visited, and in the others only the samples that are not transparent; bricks outside the
  *   view frustum are culled; a pixel stops accumulating once it is opaque (early termination),
- *   a brick is not visited when the 16 x 16-pixel tiles its rectangle covers are all opaque,
+ *   a brick is not visited when the 8 x 8-pixel tiles its rectangle covers are all opaque,
  *   and a strip of the image stops when all its pixels are.
  * - The depth buffer of the opaque geometry already drawn is respected per pixel.
  * - Threads work on horizontal strips of the image (two per thread, bounds at equal shares of
