@@ -208,6 +208,7 @@ std::string Stats(vtkOBufferVolumeMapper* m)
     << ", \"bricks_transparent\": " << m->GetLastBricksTransparent()
     << ", \"bricks_culled\": " << m->GetLastBricksCulled()
     << ", \"bricks_occluded\": " << m->GetLastBricksOccluded()
+    << ", \"rows_skipped\": " << m->GetLastRowsSkipped()
     << ", \"samples_warped\": " << m->GetLastSamplesWarped()
     << ", \"samples_splatted\": " << m->GetLastSamplesSplatted();
   return o.str();

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 
 namespace obuffer
 {
@@ -141,6 +142,17 @@ public:
         m[12 + a] * g.Spacing[a] };
     }
     this->StepX = ToFloat4(this->Step[0]);
+    const double rowLength = static_cast<double>(g.BrickEdge());
+    for (int k = 0; k < 8; ++k)
+    {
+      Vec4 corner = Scale(this->Step[0], k & 1 ? rowLength - 0.5 : -0.5);
+      corner = Add(corner, Scale(this->Step[1], k & 2 ? 0.5 : -0.5));
+      if (g.Dimension == 3)
+      {
+        corner = Add(corner, Scale(this->Step[2], k & 4 ? 0.5 : -0.5));
+      }
+      this->RowCorners[k] = ToFloat4(corner);
+    }
     // Equation 2's tables: the clip-space displacement of every quantized offset, per axis
     // and per refinement level (adaptive O-buffers quantize a level-L sample with b + L bits).
     if (g.BitsPerAxis > 0)
@@ -361,13 +373,15 @@ public:
       --this->Open;
       --this->TileOpen[static_cast<size_t>(((py - this->Y0) / TileSize) * this->TilesPerRow + px / TileSize)];
     }
-    bool Covered(const FrameBrick& fb) const
+    /// Whether the pixels [xmin, xmax] x [ymin, ymax] (inside the image) of the strip are all
+    /// opaque, as far as the tiles tell.
+    bool Covered(int xmin, int xmax, int ymin, int ymax) const
     {
-      const int r0 = (std::max(fb.YMin, this->Y0) - this->Y0) / TileSize;
-      const int r1 = (std::min(fb.YMax, this->Y1 - 1) - this->Y0) / TileSize;
+      const int r0 = (std::max(ymin, this->Y0) - this->Y0) / TileSize;
+      const int r1 = (std::min(ymax, this->Y1 - 1) - this->Y0) / TileSize;
       for (int r = r0; r <= r1; ++r)
       {
-        for (int t = fb.XMin / TileSize; t <= fb.XMax / TileSize; ++t)
+        for (int t = xmin / TileSize; t <= xmax / TileSize; ++t)
         {
           if (this->TileOpen[static_cast<size_t>(r * this->TilesPerRow + t)] > 0)
           {
@@ -407,7 +421,7 @@ public:
       {
         continue;
       }
-      if (this->Opt.EarlyTermination && (strip.Open <= 0 || strip.Covered(fb)))
+      if (this->Opt.EarlyTermination && (strip.Open <= 0 || strip.Covered(fb.XMin, fb.XMax, fb.YMin, fb.YMax)))
       {
         ++stats.BricksOccluded;
         continue;
@@ -490,6 +504,11 @@ public:
           rowClip = Add(rowClip, Scale(this->Step[2], z));
         }
         const Float4 rowClipFloat = ToFloat4(rowClip);
+        if (r1 - r0 >= RowTestSamples && !this->RowMayShow(rowClipFloat, y0, y1, strip))
+        {
+          ++stats.RowsSkipped;
+          continue;
+        }
         // Along x: outward from the eye (or along the view direction), cells of one row are
         // sorted by x, so split the row where the eye is and walk both halves.
         std::int64_t split = r0;
@@ -521,6 +540,49 @@ public:
         }
       }
     }
+  }
+
+  /// Whether the samples of a brick row starting at clip coordinates `origin` can touch a
+  /// pixel of the strip that is not opaque: the row's box (its cells' extent) is projected
+  /// through its corners and grown by the largest footprint there. Conservative: a row that
+  /// crosses the eye plane may always show.
+  bool RowMayShow(const Float4& origin, int y0, int y1, const StripState& strip) const
+  {
+    float xmin = 3e38f, xmax = -3e38f, ymin = 3e38f, ymax = -3e38f, wmin = 3e38f;
+    for (const Float4& corner : this->RowCorners)
+    {
+      const Float4 p = origin + corner;
+      if (!(p[3] > 1e-6f))
+      {
+        return true;
+      }
+      const float inv = 1.0f / p[3];
+      const float x = (p[0] * inv + 1.0f) * this->HalfWidth - 0.5f;
+      const float y = (p[1] * inv + 1.0f) * this->HalfHeight - 0.5f;
+      xmin = std::min(xmin, x);
+      xmax = std::max(xmax, x);
+      ymin = std::min(ymin, y);
+      ymax = std::max(ymax, y);
+      wmin = std::min(wmin, p[3]);
+    }
+    const float margin = this->MaximumRadius(1.0f / wmin) + 1.0f;
+    const int xa = std::max(0, FloorToInt(xmin - margin));
+    const int xb = std::min(this->Cam.Width - 1, CeilToInt(xmax + margin));
+    const int ya = std::max(y0, FloorToInt(ymin - margin));
+    const int yb = std::min(y1 - 1, CeilToInt(ymax + margin));
+    if (xa > xb || ya > yb)
+    {
+      return false;
+    }
+    return !(this->Opt.EarlyTermination && strip.Covered(xa, xb, ya, yb));
+  }
+
+  /// The largest footprint radius (pixels) of any sample at 1/w = inv (Splat's rules).
+  float MaximumRadius(float inv) const
+  {
+    const float disk = std::max(0.5f, this->DiskPixels * inv);
+    const float gauss = std::min(31.0f, 2.0f * std::max(0.5f, this->SigmaPerCell * this->CellPixels * inv));
+    return std::max(disk, gauss);
   }
 
   /// Warp one sample and composite its footprint into rows [y0, y1).
@@ -621,7 +683,9 @@ public:
     }
     ++stats.SamplesSplatted;
     // Colour, shaded by the headlight when asked (two-sided, as volume shading is).
-    float rgb[3] = { this->In.Color[3 * i], this->In.Color[3 * i + 1], this->In.Color[3 * i + 2] };
+    // rgb1 is (r, g, b, 1): "over" updates colour and opacity in one vector operation.
+    Float4 rgb1 = { this->In.Color[3 * i], this->In.Color[3 * i + 1], this->In.Color[3 * i + 2],
+      1.0f };
     if (mat.Shade && this->In.Normal)
     {
       const float* n = this->In.Normal + 3 * i;
@@ -630,9 +694,9 @@ public:
       const double diffuse = mat.Ambient + mat.Diffuse * ndl;
       const double specular =
         this->SpecularTable[static_cast<size_t>(m)][static_cast<size_t>(std::min(1.0, ndl) * ShadeSteps + 0.5)];
-      for (float& v : rgb)
+      for (int k = 0; k < 3; ++k)
       {
-        v = static_cast<float>(std::min(1.0, v * diffuse + specular));
+        rgb1[k] = static_cast<float>(std::min(1.0, rgb1[k] * diffuse + specular));
       }
     }
     if (mat.Surface)
@@ -672,12 +736,12 @@ public:
       const float layer = static_cast<float>(this->Cam.Parallel ? c[2] : c[3]);
       this->CompositeDisk(sx, sy, e, px0, px1, py0, py1, depth, layer,
         static_cast<float>(thickness * this->LayerScale), static_cast<std::uint8_t>(m + 1), alpha,
-        rgb, strip);
+        rgb1, strip);
     }
     else
     {
       this->CompositeGaussian(
-        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, strip);
+        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
     }
   }
 
@@ -702,37 +766,36 @@ public:
   }
 
   /// "Over", front to back, premultiplied; returns true when the pixel just became opaque.
-  inline bool Over(float* pixel, float a, const float rgb[3]) const
+  inline bool Over(float* pixel, float a, const Float4& rgb1) const
   {
-    const float t = (1.0f - pixel[3]) * a;
-    pixel[0] += t * rgb[0];
-    pixel[1] += t * rgb[1];
-    pixel[2] += t * rgb[2];
-    pixel[3] += t;
-    return pixel[3] >= this->Threshold;
+    Float4 p;
+    std::memcpy(&p, pixel, sizeof(p));
+    p += ((1.0f - p[3]) * a) * rgb1;
+    std::memcpy(pixel, &p, sizeof(p));
+    return p[3] >= this->Threshold;
   }
 
   /// A Gaussian footprint: separable, so one exp table lookup per row and per column.
   void CompositeGaussian(float sx, float sy, float sigma2, float normalization, int px0,
-    int px1, int py0, int py1, float depth, float alpha, const float rgb[3],
+    int px1, int py0, int py1, float depth, float alpha, const Float4& rgb1,
     StripState& strip) const
   {
     if (this->Cam.Depth)
     {
       this->CompositeGaussianRows<true>(
-        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, strip);
+        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
     }
     else
     {
       this->CompositeGaussianRows<false>(
-        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb, strip);
+        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
     }
   }
 
   /// The pixel loop, without the depth test when no opaque geometry is drawn.
   template <bool DepthTest>
   void CompositeGaussianRows(float sx, float sy, float sigma2, float normalization, int px0,
-    int px1, int py0, int py1, float depth, float alpha, const float rgb[3],
+    int px1, int py0, int py1, float depth, float alpha, const Float4& rgb1,
     StripState& strip) const
   {
     float gx[64];
@@ -763,7 +826,7 @@ public:
           continue;
         }
         const float a = std::min(1.0f, gy * gx[k]);
-        if (this->Over(pixel, a, rgb) && this->Opt.EarlyTermination)
+        if (this->Over(pixel, a, rgb1) && this->Opt.EarlyTermination)
         {
           strip.Opaque(px0 + k, py);
         }
@@ -783,7 +846,7 @@ public:
    */
   void CompositeDisk(double sx, double sy, const Ellipse& e, int px0, int px1, int py0, int py1,
     float depth, float layer, float tolerance, std::uint8_t material, float alpha,
-    const float rgb[3], StripState& strip) const
+    const Float4& rgb1, StripState& strip) const
   {
     const int width = this->Cam.Width;
     const double inverseA = 1.0 / e.A;
@@ -819,7 +882,7 @@ public:
         {
           continue;
         }
-        if (this->Over(pixel, alpha, rgb) && this->Opt.EarlyTermination)
+        if (this->Over(pixel, alpha, rgb1) && this->Opt.EarlyTermination)
         {
           strip.Opaque(px, py);
         }
@@ -838,6 +901,10 @@ private:
   Vec4 Origin;
   Vec4 Step[3];
   Float4 StepX;                                          // Step[0] in float
+  Float4 RowCorners[8]; // corners of a brick row's box, from the row's first grid point
+  // A row with fewer samples is splatted without testing its box (the test costs about as
+  // much as warping two samples).
+  static constexpr int RowTestSamples = 4;
   std::vector<std::array<std::vector<Float4>, 3>> Table; // [level][axis][quantized offset]
   float CellPixels = 1.0f;       // projected cell edge (cube root of its volume) at w = 1
   double SurfaceCellPixels = 1.0; // projected largest cell edge at w = 1
@@ -922,6 +989,7 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
     stats.SamplesWarped += s.SamplesWarped;
     stats.SamplesSplatted += s.SamplesSplatted;
     stats.BricksOccluded += s.BricksOccluded;
+    stats.RowsSkipped += s.RowsSkipped;
   }
   if (statistics)
   {

@@ -110,6 +110,7 @@ struct SplatStatistics
   std::int64_t BricksInvisible = 0;
   std::int64_t BricksCulled = 0;
   std::int64_t BricksOccluded = 0;
+  std::int64_t RowsSkipped = 0; ///< brick rows outside the strip or behind opaque pixels
   std::int64_t SamplesWarped = 0;
   std::int64_t SamplesSplatted = 0;
 };

@@ -532,6 +532,7 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   this->LastBricksTransparent = stats.BricksInvisible;
   this->LastBricksCulled = stats.BricksCulled;
   this->LastBricksOccluded = stats.BricksOccluded;
+  this->LastRowsSkipped = stats.RowsSkipped;
   this->LastSamplesWarped = stats.SamplesWarped;
   this->LastSamplesSplatted = stats.SamplesSplatted;
 

@@ -119,11 +119,13 @@ public:
 
   ///@{
   /// What the last render did: bricks in the O-buffer, skipped as transparent, culled, left
-  /// out behind opaque pixels, and samples warped and splatted.
+  /// out behind opaque pixels, brick rows left out (off their image strip or behind opaque
+  /// pixels), and samples warped and splatted.
   vtkGetMacro(LastNumberOfBricks, vtkIdType);
   vtkGetMacro(LastBricksTransparent, vtkIdType);
   vtkGetMacro(LastBricksCulled, vtkIdType);
   vtkGetMacro(LastBricksOccluded, vtkIdType);
+  vtkGetMacro(LastRowsSkipped, vtkIdType);
   vtkGetMacro(LastSamplesWarped, vtkIdType);
   vtkGetMacro(LastSamplesSplatted, vtkIdType);
   /// Seconds the last frame spent splatting (the rest of Render: classification when the
@@ -170,6 +172,7 @@ protected:
   vtkIdType LastBricksTransparent = 0;
   vtkIdType LastBricksCulled = 0;
   vtkIdType LastBricksOccluded = 0;
+  vtkIdType LastRowsSkipped = 0;
   vtkIdType LastSamplesWarped = 0;
   vtkIdType LastSamplesSplatted = 0;
   double LastSplatTime = 0.0;
