@@ -346,6 +346,8 @@ TEST(SplatMapperStability, SameImageOnOneAndTwoThreads)
   vtkSMPTools::LocalScope(vtkSMPTools::Config{ 2 }, [&]() { two = scene.Render(); });
   ASSERT_EQ(one.size(), two.size());
   EXPECT_EQ(one, two);
+  // Two threads draw four strips: the brick rows off a strip are left out of it, unseen.
+  EXPECT_GT(scene.Mapper->GetLastRowsSkipped(), 0);
 }
 
 // A translucent sphere converted without any array (no scalars: every sample takes the colour
@@ -402,7 +404,7 @@ TEST(SplatMapperStability, TranslucentSurfaceTakesItsOpacityOncePerLayer)
   }
 }
 
-// An opaque surface hides its back half: early termination by 16 x 16-pixel tiles leaves out
+// An opaque surface hides its back half: early termination by 8 x 8-pixel tiles leaves out
 // the bricks behind the opaque front, without changing the image.
 TEST(SplatMapperStability, OpaqueFrontHidesTheBricksBehindIt)
 {
