@@ -190,6 +190,10 @@ public:
     this->SurfaceCellPixels = std::max(sx, sy) * hmax;
     this->DiskPixels = static_cast<float>(opt.SurfaceFootprint * this->SurfaceCellPixels);
     this->SigmaPerCell = static_cast<float>(0.6 * opt.VolumeFootprint);
+    this->InverseSigmaPerCell2 =
+      static_cast<float>(1.0 / std::pow(0.6 * opt.VolumeFootprint * std::max(sx, sy) * h, 2));
+    this->GaussianWeight =
+      static_cast<float>(1.0 / (2.0 * 3.14159265358979 * std::pow(0.6 * opt.VolumeFootprint, 2)));
     this->HalfWidth = 0.5f * static_cast<float>(cam.Width);
     this->HalfHeight = 0.5f * static_cast<float>(cam.Height);
     // Surface layers (CompositeDisk): distance along the view is measured by clip w (perspective)
@@ -373,6 +377,23 @@ public:
       --this->Open;
       --this->TileOpen[static_cast<size_t>(((py - this->Y0) / TileSize) * this->TilesPerRow + px / TileSize)];
     }
+    /// Whether some tile of the strip within [xmin, xmax] x [ymin, ymax] is opaque.
+    bool AnyCovered(int xmin, int xmax, int ymin, int ymax) const
+    {
+      const int r0 = (std::max(ymin, this->Y0) - this->Y0) / TileSize;
+      const int r1 = (std::min(ymax, this->Y1 - 1) - this->Y0) / TileSize;
+      for (int r = r0; r <= r1; ++r)
+      {
+        for (int t = xmin / TileSize; t <= xmax / TileSize; ++t)
+        {
+          if (this->TileOpen[static_cast<size_t>(r * this->TilesPerRow + t)] <= 0)
+          {
+            return true;
+          }
+        }
+      }
+      return false;
+    }
     /// Whether the pixels [xmin, xmax] x [ymin, ymax] (inside the image) of the strip are all
     /// opaque, as far as the tiles tell.
     bool Covered(int xmin, int xmax, int ymin, int ymax) const
@@ -484,9 +505,17 @@ public:
     auto column = [&](std::int64_t position) {
       return static_cast<double>(this->In.LocalIndex[sample(position)] & (edge - 1));
     };
+    // Rows wholly on one side of the eye's x are walked in one direction.
+    const bool ascending = ex <= 0.0, descending = ex >= edge - 1;
+    // Testing a row's box pays where it can fail: in a brick that crosses the strip's edge
+    // or whose rectangle is partly opaque already.
+    const bool straddles = fb.YMin < y0 || fb.YMax >= y1;
+    std::int64_t warped = 0, splatted = 0;
     for (int zi = 0; zi < nz; ++zi)
     {
       const int z = order[2][zi];
+      const bool testRows = straddles ||
+        (this->Opt.EarlyTermination && strip.AnyCovered(fb.XMin, fb.XMax, fb.YMin, fb.YMax));
       for (int yi = 0; yi < edge; ++yi)
       {
         const int y = order[1][yi];
@@ -504,42 +533,71 @@ public:
           rowClip = Add(rowClip, Scale(this->Step[2], z));
         }
         const Float4 rowClipFloat = ToFloat4(rowClip);
-        if (r1 - r0 >= RowTestSamples && !this->RowMayShow(rowClipFloat, y0, y1, strip))
+        if (testRows && r1 - r0 >= RowTestSamples &&
+          !this->RowMayShow(rowClipFloat, y0, y1, strip))
         {
           ++stats.RowsSkipped;
           continue;
         }
-        // Along x: outward from the eye (or along the view direction), cells of one row are
-        // sorted by x, so split the row where the eye is and walk both halves.
-        std::int64_t split = r0;
-        while (split < r1 && column(split) < ex)
+        auto splat = [&](std::int64_t k) {
+          const int result = this->Splat(sample(k), fb, rowClipFloat, z, y, y0, y1, strip);
+          warped += result >= Warped;
+          splatted += result == Splatted;
+          return this->Opt.EarlyTermination && strip.Open <= 0;
+        };
+        bool done = false;
+        if (ascending)
         {
-          ++split;
+          for (std::int64_t k = r0; k < r1 && !done; ++k)
+          {
+            done = splat(k);
+          }
         }
-        std::int64_t left = split - 1, right = split;
-        while (left >= r0 || right < r1)
+        else if (descending)
         {
-          std::int64_t k;
-          if (left < r0)
+          for (std::int64_t k = r1 - 1; k >= r0 && !done; --k)
           {
-            k = right++;
+            done = splat(k);
           }
-          else if (right >= r1)
+        }
+        else
+        {
+          // Along x: outward from the eye; cells of one row are sorted by x, so split the row
+          // where the eye is and walk both halves.
+          std::int64_t split = r0;
+          while (split < r1 && column(split) < ex)
           {
-            k = left--;
+            ++split;
           }
-          else
+          std::int64_t left = split - 1, right = split;
+          while ((left >= r0 || right < r1) && !done)
           {
-            k = ex - column(left) <= column(right) - ex ? left-- : right++;
+            std::int64_t k;
+            if (left < r0)
+            {
+              k = right++;
+            }
+            else if (right >= r1)
+            {
+              k = left--;
+            }
+            else
+            {
+              k = ex - column(left) <= column(right) - ex ? left-- : right++;
+            }
+            done = splat(k);
           }
-          this->Splat(sample(k), fb, rowClipFloat, z, y, y0, y1, strip, stats);
-          if (this->Opt.EarlyTermination && strip.Open <= 0)
-          {
-            return;
-          }
+        }
+        if (done)
+        {
+          stats.SamplesWarped += warped;
+          stats.SamplesSplatted += splatted;
+          return;
         }
       }
     }
+    stats.SamplesWarped += warped;
+    stats.SamplesSplatted += splatted;
   }
 
   /// Whether the samples of a brick row starting at clip coordinates `origin` can touch a
@@ -585,14 +643,22 @@ public:
     return std::max(disk, gauss);
   }
 
+  /// What Splat did with a sample.
+  enum SplatResult
+  {
+    Transparent = 0, ///< not warped
+    Warped = 1,      ///< warped, but nothing to draw in this strip
+    Splatted = 2
+  };
+
   /// Warp one sample and composite its footprint into rows [y0, y1).
-  void Splat(std::int64_t i, const FrameBrick& fb, const Float4& rowOrigin, int z, int y, int y0,
-    int y1, StripState& strip, SplatStatistics& stats) const
+  int Splat(std::int64_t i, const FrameBrick& fb, const Float4& rowOrigin, int z, int y, int y0,
+    int y1, StripState& strip) const
   {
     const float alpha = this->In.Opacity[i];
     if (!(alpha > 0.0f))
     {
-      return;
+      return Transparent;
     }
     const Grid& g = this->In.BaseGrid;
     const int d = g.Dimension;
@@ -640,10 +706,9 @@ public:
           m[4 * r] * world[0] + m[4 * r + 1] * world[1] + m[4 * r + 2] * world[2] + m[4 * r + 3]);
       }
     }
-    ++stats.SamplesWarped;
-    if (!(c[3] > 1e-12) || c[2] < -c[3] || c[2] > c[3])
+    if (!(c[3] > 1e-12f) || c[2] < -c[3] || c[2] > c[3])
     {
-      return; // behind the eye, before the near plane or beyond the far plane
+      return Warped; // behind the eye, before the near plane or beyond the far plane
     }
     const float inv = 1.0f / c[3];
     const float sx = (c[0] * inv + 1.0f) * this->HalfWidth - 0.5f;
@@ -651,19 +716,29 @@ public:
     const float depth = (c[2] * inv + 1.0f) * 0.5f;
     const int m = this->In.Material ? this->In.Material[i] : 0;
     const SplatMaterial& mat = this->In.Materials[m];
-    float radius, sigma2 = 1.0f, normalization = 1.0f;
+    float radius, inverseSigma2 = 1.0f, normalization = 1.0f;
     if (mat.Surface)
     {
       radius = std::max(0.5f, this->DiskPixels * inv);
     }
     else
     {
-      // Normalized over the projected cell, so a layer of samples sums to one.
+      // Normalized over the projected cell, so a layer of samples sums to one: the weight is
+      // cell^2 / (2 pi sigma^2), a constant unless sigma is held at half a pixel.
       const float cell = this->CellPixels * inv; // projected cell size, pixels
-      const float sigma = std::max(0.5f, this->SigmaPerCell * cell);
-      sigma2 = sigma * sigma;
-      radius = std::min(31.0f, 2.0f * sigma);
-      normalization = std::min(1.0f, cell * cell / (2.0f * 3.14159265f * sigma2));
+      const float sigma = this->SigmaPerCell * cell;
+      if (sigma >= 0.5f)
+      {
+        radius = std::min(31.0f, 2.0f * sigma);
+        inverseSigma2 = this->InverseSigmaPerCell2 * (c[3] * c[3]);
+        normalization = std::min(1.0f, this->GaussianWeight);
+      }
+      else
+      {
+        radius = 1.0f;
+        inverseSigma2 = 4.0f;
+        normalization = std::min(1.0f, cell * cell * (4.0f / (2.0f * 3.14159265f)));
+      }
     }
     const int py0 = std::max(y0, CeilToInt(sy - radius));
     const int py1 = std::min(y1 - 1, FloorToInt(sy + radius));
@@ -671,7 +746,7 @@ public:
     const int px1 = std::min(this->Cam.Width - 1, FloorToInt(sx + radius));
     if (py0 > py1 || px0 > px1)
     {
-      return;
+      return Warped;
     }
     // A small disk over pixels that are all opaque or behind the opaque geometry already (most
     // samples of an opaque surface, several of which fall on each pixel) adds nothing: leave
@@ -679,9 +754,8 @@ public:
     if (mat.Surface && (px1 - px0 + 1) * (py1 - py0 + 1) <= 16 &&
       !this->AnyOpen(px0, px1, py0, py1, depth))
     {
-      return;
+      return Warped;
     }
-    ++stats.SamplesSplatted;
     // Colour, shaded by the headlight when asked (two-sided, as volume shading is).
     // rgb1 is (r, g, b, 1): "over" updates colour and opacity in one vector operation.
     Float4 rgb1 = { this->In.Color[3 * i], this->In.Color[3 * i + 1], this->In.Color[3 * i + 2],
@@ -741,8 +815,9 @@ public:
     else
     {
       this->CompositeGaussian(
-        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
+        sx, sy, inverseSigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
     }
+    return Splatted;
   }
 
   /// Whether a pixel of the rectangle can still take colour at this depth.
@@ -776,31 +851,30 @@ public:
   }
 
   /// A Gaussian footprint: separable, so one exp table lookup per row and per column.
-  void CompositeGaussian(float sx, float sy, float sigma2, float normalization, int px0,
+  void CompositeGaussian(float sx, float sy, float inverseSigma2, float normalization, int px0,
     int px1, int py0, int py1, float depth, float alpha, const Float4& rgb1,
     StripState& strip) const
   {
     if (this->Cam.Depth)
     {
       this->CompositeGaussianRows<true>(
-        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
+        sx, sy, inverseSigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
     }
     else
     {
       this->CompositeGaussianRows<false>(
-        sx, sy, sigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
+        sx, sy, inverseSigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
     }
   }
 
   /// The pixel loop, without the depth test when no opaque geometry is drawn.
   template <bool DepthTest>
-  void CompositeGaussianRows(float sx, float sy, float sigma2, float normalization, int px0,
+  void CompositeGaussianRows(float sx, float sy, float inverse, float normalization, int px0,
     int px1, int py0, int py1, float depth, float alpha, const Float4& rgb1,
     StripState& strip) const
   {
     float gx[64];
     const int nx = std::min(64, px1 - px0 + 1);
-    const float inverse = 1.0f / sigma2;
     for (int k = 0; k < nx; ++k)
     {
       const float dx = static_cast<float>(px0 + k) - sx;
@@ -910,6 +984,8 @@ private:
   double SurfaceCellPixels = 1.0; // projected largest cell edge at w = 1
   float DiskPixels = 1.0f;        // surface disk radius at w = 1
   float SigmaPerCell = 0.45f;     // Gaussian sigma per projected cell
+  float InverseSigmaPerCell2 = 1.0f; // 1 / (SigmaPerCell CellPixels)^2
+  float GaussianWeight = 1.0f;       // 1 / (2 pi SigmaPerCell^2): the kernel's normalization
   float HalfWidth = 0.5f, HalfHeight = 0.5f;
   double EyeGrid[3];
   // Per pixel, the last surface composited (CompositeDisk); strips own disjoint rows.
