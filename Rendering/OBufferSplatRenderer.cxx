@@ -142,16 +142,20 @@ public:
         m[12 + a] * g.Spacing[a] };
     }
     this->StepX = ToFloat4(this->Step[0]);
-    const double rowLength = static_cast<double>(g.BrickEdge());
+    const double edge = static_cast<double>(g.BrickEdge());
     for (int k = 0; k < 8; ++k)
     {
-      Vec4 corner = Scale(this->Step[0], k & 1 ? rowLength - 0.5 : -0.5);
+      Vec4 corner = Scale(this->Step[0], k & 1 ? edge - 0.5 : -0.5);
+      Vec4 slab = corner;
       corner = Add(corner, Scale(this->Step[1], k & 2 ? 0.5 : -0.5));
+      slab = Add(slab, Scale(this->Step[1], k & 2 ? edge - 0.5 : -0.5));
       if (g.Dimension == 3)
       {
         corner = Add(corner, Scale(this->Step[2], k & 4 ? 0.5 : -0.5));
+        slab = Add(slab, Scale(this->Step[2], k & 4 ? 0.5 : -0.5));
       }
       this->RowCorners[k] = ToFloat4(corner);
+      this->SlabCorners[k] = ToFloat4(slab);
     }
     // Equation 2's tables: the clip-space displacement of every quantized offset, per axis
     // and per refinement level (adaptive O-buffers quantize a level-L sample with b + L bits).
@@ -507,15 +511,29 @@ public:
     };
     // Rows wholly on one side of the eye's x are walked in one direction.
     const bool ascending = ex <= 0.0, descending = ex >= edge - 1;
-    // Testing a row's box pays where it can fail: in a brick that crosses the strip's edge
+    // Testing the box of a row or a slab pays where it can fail: in a brick that crosses the strip's edge
     // or whose rectangle is partly opaque already.
     const bool straddles = fb.YMin < y0 || fb.YMax >= y1;
     std::int64_t warped = 0, splatted = 0;
     for (int zi = 0; zi < nz; ++zi)
     {
       const int z = order[2][zi];
-      const bool testRows = straddles ||
+      const bool testBoxes = straddles ||
         (this->Opt.EarlyTermination && strip.AnyCovered(fb.XMin, fb.XMax, fb.YMin, fb.YMax));
+      if (testBoxes && g.Dimension == 3)
+      {
+        const size_t slab = static_cast<size_t>(edge * z);
+        if (rowStart[slab + edge] - rowStart[slab] >= BoxTestSamples &&
+          !this->BoxMayShow(ToFloat4(Add(start, Scale(this->Step[2], z))), this->SlabCorners, y0,
+            y1, strip))
+        {
+          for (int y = 0; y < edge; ++y)
+          {
+            stats.RowsSkipped += rowStart[slab + y + 1] > rowStart[slab + y];
+          }
+          continue;
+        }
+      }
       for (int yi = 0; yi < edge; ++yi)
       {
         const int y = order[1][yi];
@@ -533,8 +551,8 @@ public:
           rowClip = Add(rowClip, Scale(this->Step[2], z));
         }
         const Float4 rowClipFloat = ToFloat4(rowClip);
-        if (testRows && r1 - r0 >= RowTestSamples &&
-          !this->RowMayShow(rowClipFloat, y0, y1, strip))
+        if (testBoxes && r1 - r0 >= BoxTestSamples &&
+          !this->BoxMayShow(rowClipFloat, this->RowCorners, y0, y1, strip))
         {
           ++stats.RowsSkipped;
           continue;
@@ -600,14 +618,15 @@ public:
     stats.SamplesSplatted += splatted;
   }
 
-  /// Whether the samples of a brick row starting at clip coordinates `origin` can touch a
-  /// pixel of the strip that is not opaque: the row's box (its cells' extent) is projected
-  /// through its corners and grown by the largest footprint there. Conservative: a row that
-  /// crosses the eye plane may always show.
-  bool RowMayShow(const Float4& origin, int y0, int y1, const StripState& strip) const
+  /// Whether the samples of a brick's row or slab of cells, whose first grid point has clip
+  /// coordinates `origin`, can touch a pixel of the strip that is not opaque: the box of its
+  /// cells is projected through its corners and grown by the largest footprint there.
+  /// Conservative: a box that crosses the eye plane may always show.
+  bool BoxMayShow(const Float4& origin, const Float4 (&corners)[8], int y0, int y1,
+    const StripState& strip) const
   {
     float xmin = 3e38f, xmax = -3e38f, ymin = 3e38f, ymax = -3e38f, wmin = 3e38f;
-    for (const Float4& corner : this->RowCorners)
+    for (const Float4& corner : corners)
     {
       const Float4 p = origin + corner;
       if (!(p[3] > 1e-6f))
@@ -975,10 +994,13 @@ private:
   Vec4 Origin;
   Vec4 Step[3];
   Float4 StepX;                                          // Step[0] in float
-  Float4 RowCorners[8]; // corners of a brick row's box, from the row's first grid point
-  // A row with fewer samples is splatted without testing its box (the test costs about as
-  // much as warping two samples).
-  static constexpr int RowTestSamples = 4;
+  // Corners of the box of a brick's row of cells and of its slab (one z), from their first
+  // grid point.
+  Float4 RowCorners[8];
+  Float4 SlabCorners[8];
+  // A row or slab with fewer samples is splatted without testing its box (the test costs
+  // about as much as warping two samples).
+  static constexpr int BoxTestSamples = 4;
   std::vector<std::array<std::vector<Float4>, 3>> Table; // [level][axis][quantized offset]
   float CellPixels = 1.0f;       // projected cell edge (cube root of its volume) at w = 1
   double SurfaceCellPixels = 1.0; // projected largest cell edge at w = 1
