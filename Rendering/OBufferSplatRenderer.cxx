@@ -458,7 +458,11 @@ public:
   void RenderBrick(const FrameBrick& fb, int y0, int y1, std::vector<std::int64_t>& rowStart,
     StripState& strip, SplatStatistics& stats) const
   {
-    if (this->Opt.SkipInvisibleBricks && this->In.VisibleStarts)
+    // A brick whose samples are all visible is walked directly, not through its list.
+    const std::int64_t b = fb.Index;
+    if (this->Opt.SkipInvisibleBricks && this->In.VisibleStarts &&
+      this->In.VisibleStarts[b + 1] - this->In.VisibleStarts[b] <
+        this->In.BrickStarts[b + 1] - this->In.BrickStarts[b])
     {
       this->RenderBrickSamples<true>(fb, y0, y1, rowStart, strip, stats);
     }
