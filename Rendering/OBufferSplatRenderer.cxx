@@ -678,7 +678,8 @@ public:
   int Splat(std::int64_t i, const FrameBrick& fb, const Float4& rowOrigin, int z, int y, int y0,
     int y1, StripState& strip) const
   {
-    const float alpha = this->In.Opacity[i];
+    const SplatSample& record = this->In.Samples[i];
+    const float alpha = record.Opacity;
     if (!(alpha > 0.0f))
     {
       return Transparent;
@@ -737,7 +738,7 @@ public:
     const float sx = (c[0] * inv + 1.0f) * this->HalfWidth - 0.5f;
     const float sy = (c[1] * inv + 1.0f) * this->HalfHeight - 0.5f;
     const float depth = (c[2] * inv + 1.0f) * 0.5f;
-    const int m = this->In.Material ? this->In.Material[i] : 0;
+    const int m = record.Material;
     const SplatMaterial& mat = this->In.Materials[m];
     float radius, inverseSigma2 = 1.0f, normalization = 1.0f;
     if (mat.Surface)
@@ -781,11 +782,14 @@ public:
     }
     // Colour, shaded by the headlight when asked (two-sided, as volume shading is).
     // rgb1 is (r, g, b, 1): "over" updates colour and opacity in one vector operation.
-    Float4 rgb1 = { this->In.Color[3 * i], this->In.Color[3 * i + 1], this->In.Color[3 * i + 2],
-      1.0f };
-    if (mat.Shade && this->In.Normal)
+    Float4 rgb1 = { record.Color[0] * (1.0f / 255.0f), record.Color[1] * (1.0f / 255.0f),
+      record.Color[2] * (1.0f / 255.0f), 1.0f };
+    const float scale = 1.0f / SplatSample::NormalScale;
+    const float normal[3] = { record.Normal[0] * scale, record.Normal[1] * scale,
+      record.Normal[2] * scale };
+    if (mat.Shade && this->In.Normals)
     {
-      const float* n = this->In.Normal + 3 * i;
+      const float* n = normal;
       const double ndl = std::fabs(n[0] * this->Cam.Light[0] + n[1] * this->Cam.Light[1] +
         n[2] * this->Cam.Light[2]);
       const double diffuse = mat.Ambient + mat.Diffuse * ndl;
@@ -800,7 +804,7 @@ public:
     {
       // |cos| of the angle between the surface and the view (clamped at 76 degrees; no
       // normal: face-on), for the two uses below.
-      const float* n = this->In.Normal ? this->In.Normal + 3 * i : nullptr;
+      const float* n = this->In.Normals ? normal : nullptr;
       const double cosine = n ? std::max(0.25, std::fabs(n[0] * this->Cam.Direction[0] +
                                   n[1] * this->Cam.Direction[1] + n[2] * this->Cam.Direction[2]))
                               : 1.0;
@@ -1027,7 +1031,7 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
   float* rgba, SplatStatistics* statistics)
 {
   if (!rgba || camera.Width <= 0 || camera.Height <= 0 || !input.BrickKeys ||
-    !input.BrickStarts || !input.LocalIndex || !input.Color || !input.Opacity ||
+    !input.BrickStarts || !input.LocalIndex || !input.Samples ||
     !input.Materials || input.NumberOfMaterials < 1 ||
     (!input.Offsets8 && !input.Offsets16 && !input.OffsetsFloat))
   {

@@ -45,6 +45,19 @@ struct SplatMaterial
   double Ambient = 0.1, Diffuse = 0.7, Specular = 0.2, SpecularPower = 10.0;
 };
 
+/// What the renderer reads of a sample besides its position: one 16-byte record, so that
+/// one cache line brings four samples' opacity, colour, material and normal (the walk in
+/// visibility order is not the storage order, and separate arrays cost a miss each).
+struct SplatSample
+{
+  float Opacity = 0.0f;                  ///< 0: transparent
+  std::uint8_t Color[3] = { 0, 0, 0 };   ///< rgb x 255 (the image is 8 bits per channel)
+  std::uint8_t Material = 0;             ///< index into SplatInput::Materials
+  std::int16_t Normal[3] = { 0, 0, 0 };  ///< unit normal x NormalScale
+  std::uint16_t Unused = 0;
+  static constexpr float NormalScale = 32767.0f;
+};
+
 struct SplatInput
 {
   Grid BaseGrid;
@@ -59,11 +72,9 @@ struct SplatInput
   /// the largest level present. Null: every sample has level 0.
   const std::uint8_t* Levels = nullptr;
   int MaximumLevel = 0;
-  /// Classified samples: colour (rgb in [0, 1]) and opacity per sample. Opacity 0: invisible.
-  const float* Color = nullptr;
-  const float* Opacity = nullptr;
-  const float* Normal = nullptr;           ///< unit normals, for shading (may be null)
-  const std::uint8_t* Material = nullptr;  ///< index into the materials (null: all 0)
+  /// Classified samples, one record each.
+  const SplatSample* Samples = nullptr;
+  bool Normals = false; ///< whether the records' normals are set (for shading and disk shape)
   const SplatMaterial* Materials = nullptr;
   int NumberOfMaterials = 0;
   /// The samples of each brick that are not transparent, when known: brick b's are

@@ -45,11 +45,10 @@ struct vtkOBufferVolumeMapper::Internals
   vtkDataArray* Scalars = nullptr; // null: every sample's scalar is 0
   vtkDataArray* Source = nullptr;
   vtkDataArray* Gradient = nullptr; // scalar gradient magnitude per world unit, optional
-  std::vector<float> Normals; // float copy of the input's "Normals", when present
-  // Per sample: component, colour, opacity (0: transparent).
-  std::vector<std::uint8_t> Component;
-  std::vector<float> Color;
-  std::vector<float> Opacity;
+  // Per sample: component (as the material), normal (when the input has "Normals"), and
+  // from the classification colour and opacity (0: transparent).
+  std::vector<obuffer::SplatSample> Samples;
+  bool Normals = false;
   // Per component: the scalar range of its samples; per brick and component: the range of
   // its samples (min > max when it has none).
   double ComponentRange[MaximumComponents][2];
@@ -148,37 +147,31 @@ bool vtkOBufferVolumeMapper::UpdateInput()
     ? ob->GetPointData()->GetArray(this->GradientMagnitudeArrayName)
     : nullptr;
   const vtkIdType n = ob->GetNumberOfSamples();
-  in.Component.assign(static_cast<size_t>(n), 0);
-  if (in.Source)
+  in.Samples.assign(static_cast<size_t>(n), obuffer::SplatSample());
+  vtkDataArray* source = in.Source;
+  vtkDataArray* normals = ob->GetPointData()->GetNormals();
+  if (normals && normals->GetNumberOfComponents() != 3)
   {
-    vtkDataArray* source = in.Source;
-    vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
-      for (vtkIdType i = b; i < e; ++i)
+    normals = nullptr;
+  }
+  in.Normals = normals != nullptr;
+  vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType i = b; i < e; ++i)
+    {
+      obuffer::SplatSample& sample = in.Samples[static_cast<size_t>(i)];
+      if (source)
       {
         const double s = source->GetComponent(i, 0);
-        in.Component[static_cast<size_t>(i)] =
-          static_cast<std::uint8_t>(std::max(0.0, std::min(3.0, s)));
+        sample.Material = static_cast<std::uint8_t>(std::max(0.0, std::min(3.0, s)));
       }
-    });
-  }
-  in.Normals.clear();
-  if (vtkDataArray* normals = ob->GetPointData()->GetNormals())
-  {
-    if (normals->GetNumberOfComponents() == 3)
-    {
-      in.Normals.resize(static_cast<size_t>(3 * n));
-      vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
-        for (vtkIdType i = b; i < e; ++i)
-        {
-          for (int c = 0; c < 3; ++c)
-          {
-            in.Normals[static_cast<size_t>(3 * i + c)] =
-              static_cast<float>(normals->GetComponent(i, c));
-          }
-        }
-      });
+      for (int c = 0; normals && c < 3; ++c)
+      {
+        const double v = normals->GetComponent(i, c);
+        sample.Normal[c] = static_cast<std::int16_t>(std::lround(
+          std::isfinite(v) ? std::max(-1.0, std::min(1.0, v)) * obuffer::SplatSample::NormalScale : 0.0));
+      }
     }
-  }
+  });
   // Scalar ranges per component (the classification tables span them), reduced over bricks.
   const vtkIdType nb = ob->GetNumberOfBricks();
   const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
@@ -195,7 +188,7 @@ bool vtkOBufferVolumeMapper::UpdateInput()
       }
       for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
       {
-        const int c = in.Component[static_cast<size_t>(i)];
+        const int c = in.Samples[static_cast<size_t>(i)].Material;
         const float s = scalars ? static_cast<float>(scalars->GetComponent(i, 0)) : 0.0f;
         r[2 * c] = std::min(r[2 * c], s);
         r[2 * c + 1] = std::max(r[2 * c + 1], s);
@@ -242,11 +235,11 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
   // (the splatting kernel integrates to the square of it; see OBufferSplatRenderer.cxx).
   const double* spacing = ob->GetSpacing();
   const double cell = std::cbrt(spacing[0] * spacing[1] * (ob->GetDimension() == 3 ? spacing[2] : 1.0));
-  // Tables of colour and opacity over each component's scalar range.
-  // Tables of colour and opacity over each component's scalar range, with prefix sums of the
-  // opacity and of the opacity-weighted colour for averages over a range of scalars.
-  std::vector<float> colorTable[MaximumComponents], opacityTable[MaximumComponents];
-  std::vector<double> opacitySum[MaximumComponents], colorSum[MaximumComponents];
+  // Tables of colour (8 bits, as the records keep it) and opacity over each component's
+  // scalar range, with prefix sums of the opacity for averages over a range of scalars.
+  std::vector<std::uint8_t> colorTable[MaximumComponents];
+  std::vector<float> opacityTable[MaximumComponents];
+  std::vector<double> opacitySum[MaximumComponents];
   double scale[MaximumComponents], shift[MaximumComponents], exponent[MaximumComponents];
   for (int c = 0; c < MaximumComponents; ++c)
   {
@@ -265,20 +258,19 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
     std::vector<double> rgb(3 * TableSize), alpha(TableSize);
     property->GetRGBTransferFunction(c)->GetTable(lo, hi, TableSize, rgb.data());
     property->GetScalarOpacity(c)->GetTable(lo, hi, TableSize, alpha.data());
-    colorTable[c].assign(rgb.begin(), rgb.end());
+    colorTable[c].resize(3 * TableSize);
+    for (size_t k = 0; k < rgb.size(); ++k)
+    {
+      colorTable[c][k] =
+        static_cast<std::uint8_t>(std::lround(255.0 * std::max(0.0, std::min(1.0, rgb[k]))));
+    }
     opacityTable[c].resize(TableSize);
     opacitySum[c].assign(TableSize + 1, 0.0);
-    colorSum[c].assign(3 * (TableSize + 1), 0.0);
     for (int k = 0; k < TableSize; ++k)
     {
       const double a = std::max(0.0, std::min(1.0, alpha[k]));
       opacityTable[c][static_cast<size_t>(k)] = static_cast<float>(a);
       opacitySum[c][static_cast<size_t>(k + 1)] = opacitySum[c][static_cast<size_t>(k)] + a;
-      for (int j = 0; j < 3; ++j)
-      {
-        colorSum[c][static_cast<size_t>(3 * (k + 1) + j)] =
-          colorSum[c][static_cast<size_t>(3 * k + j)] + a * rgb[static_cast<size_t>(3 * k + j)];
-      }
     }
     // Volumes: the opacity is per unit distance; a sample stands for a cell of thickness
     // `cell`. Surfaces: the opacity as given.
@@ -287,7 +279,7 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
       : cell / std::max(1e-12, property->GetScalarOpacityUnitDistance(c));
     obuffer::SplatMaterial& m = in.Materials[c];
     m.Surface = this->SurfaceComponent[c];
-    m.Shade = property->GetShade(c) != 0 && !in.Normals.empty();
+    m.Shade = property->GetShade(c) != 0 && in.Normals;
     m.Ambient = property->GetAmbient(c);
     m.Diffuse = property->GetDiffuse(c);
     m.Specular = property->GetSpecular(c);
@@ -295,8 +287,6 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
     in.ClassifiedSurface[c] = this->SurfaceComponent[c];
   }
   const vtkIdType n = ob->GetNumberOfSamples();
-  in.Color.resize(static_cast<size_t>(3 * n));
-  in.Opacity.resize(static_cast<size_t>(n));
   vtkDataArray* scalars = in.Scalars;
   vtkDataArray* gradient = in.Gradient;
   auto index = [&](int c, double s) {
@@ -306,9 +296,10 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
   vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
     for (vtkIdType i = b; i < e; ++i)
     {
-      const int c = in.Component[static_cast<size_t>(i)];
+      obuffer::SplatSample& sample = in.Samples[static_cast<size_t>(i)];
+      const int c = sample.Material;
       double s = scalars ? scalars->GetComponent(i, 0) : 0.0;
-      float* rgb = in.Color.data() + 3 * i;
+      std::uint8_t* rgb = sample.Color;
       double a;
       if (!std::isfinite(s))
       {
@@ -316,7 +307,7 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
         // scalar 0 of its component's functions; a volume sample without a value is empty.
         if (!this->SurfaceComponent[c])
         {
-          in.Opacity[static_cast<size_t>(i)] = 0.0f;
+          sample.Opacity = 0.0f;
           continue;
         }
         s = 0.0;
@@ -345,7 +336,7 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
           rgb[j] = colorTable[c][static_cast<size_t>(3 * k + j)];
         }
       }
-      in.Opacity[static_cast<size_t>(i)] =
+      sample.Opacity =
         static_cast<float>(exponent[c] == 1.0 ? a : 1.0 - std::pow(1.0 - a, exponent[c]));
     }
   });
@@ -360,7 +351,7 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
       std::int64_t visible = 0;
       for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
       {
-        visible += in.Opacity[static_cast<size_t>(i)] > 0.0f;
+        visible += in.Samples[static_cast<size_t>(i)].Opacity > 0.0f;
       }
       in.VisibleStarts[static_cast<size_t>(b) + 1] = visible;
     }
@@ -377,7 +368,7 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
       const std::int64_t stop = in.VisibleStarts[static_cast<size_t>(b) + 1];
       for (vtkIdType i = starts[b]; k < stop; ++i)
       {
-        if (in.Opacity[static_cast<size_t>(i)] > 0.0f)
+        if (in.Samples[static_cast<size_t>(i)].Opacity > 0.0f)
         {
           in.VisibleOffsets[static_cast<size_t>(k++)] = static_cast<std::uint32_t>(i - starts[b]);
         }
@@ -499,10 +490,8 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
     input.Levels = levels->GetPointer(0);
     input.MaximumLevel = static_cast<int>(levels->GetValueRange()[1]);
   }
-  input.Color = in.Color.data();
-  input.Opacity = in.Opacity.data();
-  input.Normal = in.Normals.empty() ? nullptr : in.Normals.data();
-  input.Material = in.Component.data();
+  input.Samples = in.Samples.data();
+  input.Normals = in.Normals;
   input.Materials = in.Materials;
   input.NumberOfMaterials = MaximumComponents;
   input.VisibleStarts = in.VisibleStarts.data();
