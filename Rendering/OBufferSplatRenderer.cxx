@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 namespace obuffer
 {
@@ -212,8 +213,9 @@ public:
     if (surfaces)
     {
       const size_t pixels = static_cast<size_t>(cam.Width) * static_cast<size_t>(cam.Height);
-      this->LayerDepth.assign(pixels, 0.0f);
-      this->LayerMaterial.assign(pixels, 0);
+      // Cleared by the strips (RenderStrip); a depth is only read where a material is set.
+      this->LayerDepth.reset(new float[pixels]);
+      this->LayerMaterial.reset(new std::uint8_t[pixels]);
     }
     for (int a = 0; a < 3; ++a)
     {
@@ -423,6 +425,14 @@ public:
   void RenderStrip(int y0, int y1, SplatStatistics& stats) const
   {
     const int width = this->Cam.Width;
+    // The strip's rows are cleared by its own thread, which then finds them in its cache.
+    const std::int64_t p0 = static_cast<std::int64_t>(y0) * width;
+    const std::int64_t p1 = static_cast<std::int64_t>(y1) * width;
+    std::fill(this->Image + 4 * p0, this->Image + 4 * p1, 0.0f);
+    if (this->LayerMaterial)
+    {
+      std::fill(this->LayerMaterial.get() + p0, this->LayerMaterial.get() + p1, std::uint8_t(0));
+    }
     StripState strip;
     strip.Y0 = y0;
     strip.Y1 = y1;
@@ -967,8 +977,8 @@ public:
       const std::int64_t first = static_cast<std::int64_t>(py) * width;
       float* pixel = this->Image + 4 * (first + a0);
       const float* z = this->Cam.Depth ? this->Cam.Depth + first : nullptr;
-      float* layerDepth = this->LayerDepth.data() + first;
-      std::uint8_t* layerMaterial = this->LayerMaterial.data() + first;
+      float* layerDepth = this->LayerDepth.get() + first;
+      std::uint8_t* layerMaterial = this->LayerMaterial.get() + first;
       for (int px = a0; px <= a1; ++px, pixel += 4)
       {
         if (pixel[3] >= this->Threshold || (z && depth >= z[px]))
@@ -1019,8 +1029,8 @@ private:
   float HalfWidth = 0.5f, HalfHeight = 0.5f;
   double EyeGrid[3];
   // Per pixel, the last surface composited (CompositeDisk); strips own disjoint rows.
-  mutable std::vector<float> LayerDepth;
-  mutable std::vector<std::uint8_t> LayerMaterial;
+  std::unique_ptr<float[]> LayerDepth;
+  std::unique_ptr<std::uint8_t[]> LayerMaterial;
   double LayerScale = 0.0; // clip w (or z) per cell along the view
   static constexpr int ShadeSteps = 1024;
   std::vector<std::array<double, ShadeSteps + 1>> SpecularTable; // [material][n.l step]
@@ -1037,7 +1047,6 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
   {
     return false;
   }
-  std::fill(rgba, rgba + 4 * static_cast<std::int64_t>(camera.Width) * camera.Height, 0.0f);
   SplatStatistics stats;
   Renderer renderer(input, camera, options, rgba);
   renderer.PrepareBricks(stats);
