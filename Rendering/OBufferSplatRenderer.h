@@ -12,7 +12,9 @@
  *   integer steps along the three axes plus one lookup-table entry per axis for its quantized
  *   offset: start + i xincr + j yincr + k zincr + table_x[u] + table_y[v] + table_z[w]. The
  *   full per-sample transform (decode the position, multiply by the 4x4 matrix) is the switch
- *   for comparison.
+ *   for comparison. The row origin is computed in double, the per-sample sum in float (four
+ *   lanes of one SSE register), which loses nothing on screen however far the grid is from the
+ *   world origin.
  * - Reconstruction: a footprint sized from the grid spacing and the projection (perspective:
  *   spacing x focal scale / w), Gaussian and normalized for volume samples, a disk for surface
  *   samples; "over" compositing front to back, premultiplied. A translucent surface adds its
@@ -21,7 +23,9 @@
  *   visited, and in the others only the samples that are not transparent; bricks outside the
  *   view frustum are culled; a pixel stops accumulating once it is opaque (early termination),
  *   a brick is not visited when the 8 x 8-pixel tiles its rectangle covers are all opaque,
- *   and a strip of the image stops when all its pixels are.
+ *   nor a slab (one z of a brick) or a row of cells whose projected box is off the strip or
+ *   behind opaque tiles, nor a small surface disk over pixels that are opaque already, and a
+ *   strip of the image stops when all its pixels are.
  * - The depth buffer of the opaque geometry already drawn is respected per pixel.
  * - Threads work on horizontal strips of the image (two per thread, bounds at equal shares of
  *   the estimated work), each compositing every brick that covers it in the same order, so
