@@ -8,6 +8,7 @@ set(classes
 set(nowrap_classes
   vtkOBufferPositionArray)
 set(nowrap_headers
+  OBufferDefaultInitAllocator.h
   OBufferGrid.h
   OBufferRadixSort.h)
 

@@ -171,9 +171,9 @@ void GatherTuples(
 struct BuildInput
 {
   const obuffer::Grid* Grid;
-  std::vector<std::uint64_t>* Keys; // consumed: the packed sort reuses it as a buffer
-  const std::vector<std::uint16_t>* Quantized;
-  const std::vector<float>* FloatOffsets;
+  obuffer::DefaultInitVector<std::uint64_t>* Keys; // consumed: the packed sort reuses it
+  const obuffer::DefaultInitVector<std::uint16_t>* Quantized;
+  const obuffer::DefaultInitVector<float>* FloatOffsets;
   int CellRule;
   int MaximumLevel;
   vtkDataArray* Priority;
@@ -192,7 +192,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   using Element = typename Traits::Element;
   const obuffer::Grid& g = *in.Grid;
   const int d = g.Dimension;
-  std::vector<std::uint64_t>& keys = *in.Keys;
+  obuffer::DefaultInitVector<std::uint64_t>& keys = *in.Keys;
   const vtkIdType n = static_cast<vtkIdType>(keys.size());
 
   // 1. Count the valid samples and find the largest key.
@@ -267,8 +267,8 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   // 4. One sample per cell, unless every sample is kept; the kept ones go to the other buffer.
   if (in.CellRule != vtkOBufferBuilder::KEEP_ALL && valid > 0)
   {
-    const std::vector<std::uint16_t>& quantized = *in.Quantized;
-    const std::vector<float>& floatOffsets = *in.FloatOffsets;
+    const auto& quantized = *in.Quantized;
+    const auto& floatOffsets = *in.FloatOffsets;
     // Squared distance of a sample to its grid point. Quantized offsets decode to
     // (2q + 1 - L) / 2L with L = 2^bits levels, so the squared distance is an integer over 4L^2
     // and comparing the integers is exactly comparing the decoded distances (which are exact
@@ -549,9 +549,9 @@ vtkOBufferBuilder::~vtkOBufferBuilder()
 
 void vtkOBufferBuilder::Reset()
 {
-  std::vector<std::uint64_t>().swap(this->Keys);
-  std::vector<std::uint16_t>().swap(this->Quantized);
-  std::vector<float>().swap(this->FloatOffsets);
+  obuffer::DefaultInitVector<std::uint64_t>().swap(this->Keys);
+  obuffer::DefaultInitVector<std::uint16_t>().swap(this->Quantized);
+  obuffer::DefaultInitVector<float>().swap(this->FloatOffsets);
   this->SampleData = vtkSmartPointer<vtkPointData>::New();
   this->ResizeLevels(0);
 }
@@ -619,15 +619,21 @@ vtkPointData* vtkOBufferBuilder::GetSampleData()
 void vtkOBufferBuilder::SetNumberOfSamples(vtkIdType n)
 {
   const int d = this->Grid->Dimension;
-  this->Keys.assign(static_cast<size_t>(n), obuffer::InvalidKey);
+  this->Keys.clear();
+  this->Keys.resize(static_cast<size_t>(n));
+  vtkSMPTools::Fill(this->Keys.begin(), this->Keys.end(), obuffer::InvalidKey);
   this->ResizeLevels(n);
   if (this->Grid->BitsPerAxis > 0)
   {
-    this->Quantized.assign(static_cast<size_t>(n) * d, 0);
+    this->Quantized.clear();
+    this->Quantized.resize(static_cast<size_t>(n) * d);
+    vtkSMPTools::Fill(this->Quantized.begin(), this->Quantized.end(), std::uint16_t(0));
   }
   else
   {
-    this->FloatOffsets.assign(static_cast<size_t>(n) * d, 0.0f);
+    this->FloatOffsets.clear();
+    this->FloatOffsets.resize(static_cast<size_t>(n) * d);
+    vtkSMPTools::Fill(this->FloatOffsets.begin(), this->FloatOffsets.end(), 0.0f);
   }
 }
 

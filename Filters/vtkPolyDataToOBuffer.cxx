@@ -3,6 +3,7 @@
 
 #include "OBufferGrid.h"
 #include "OBufferMeshSampler.h"
+#include "vtkArrayDispatch.h"
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkFloatArray.h"
@@ -25,17 +26,35 @@ vtkStandardNewMacro(vtkPolyDataToOBuffer);
 
 namespace
 {
+/// Runs body(points, begin, end) on parallel chunks of the points, `points` being the tuple
+/// range of their array's own type: float and double points are read without a virtual call
+/// per point (vtkArrayDispatch), others through vtkDataArray.
+template <typename Body>
+void ForPointChunks(vtkPoints* points, const Body& body)
+{
+  auto worker = [&](auto* array) {
+    const auto range = vtk::DataArrayTupleRange<3>(array);
+    vtkSMPTools::For(0, static_cast<vtkIdType>(range.size()),
+      [&](vtkIdType begin, vtkIdType end) { body(range, begin, end); });
+  };
+  if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Reals>::Execute(
+        points->GetData(), worker))
+  {
+    worker(points->GetData());
+  }
+}
+
 /// Index of the first point with a non-finite coordinate, or -1.
 vtkIdType FirstNonFinitePoint(vtkPoints* points)
 {
   const vtkIdType n = points->GetNumberOfPoints();
   std::atomic<vtkIdType> first(n);
-  vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
-    double x[3];
+  ForPointChunks(points, [&](const auto& range, vtkIdType begin, vtkIdType end) {
     for (vtkIdType i = begin; i < end && i < first.load(std::memory_order_relaxed); ++i)
     {
-      points->GetPoint(i, x);
-      if (!std::isfinite(x[0]) || !std::isfinite(x[1]) || !std::isfinite(x[2]))
+      const auto x = range[i];
+      if (!std::isfinite(static_cast<double>(x[0])) || !std::isfinite(static_cast<double>(x[1])) ||
+        !std::isfinite(static_cast<double>(x[2])))
       {
         vtkIdType seen = first.load();
         while (i < seen && !first.compare_exchange_weak(seen, i))
@@ -142,12 +161,13 @@ bool vtkPolyDataToOBuffer::ConvertPoints(
     this->Mode == UNIFORM ? vtkOBufferBuilder::KEEP_NEAREST : vtkOBufferBuilder::KEEP_ALL);
   builder->SetNumberOfSamples(n);
   std::atomic<vtkIdType> dropped(0);
-  vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
-    double x[3];
+  ForPointChunks(points, [&](const auto& range, vtkIdType begin, vtkIdType end) {
     vtkIdType out = 0;
     for (vtkIdType i = begin; i < end; ++i)
     {
-      points->GetPoint(i, x);
+      const auto p = range[i];
+      const double x[3] = { static_cast<double>(p[0]), static_cast<double>(p[1]),
+        static_cast<double>(p[2]) };
       out += builder->SetSample(i, x) ? 0 : 1;
     }
     dropped += out;
