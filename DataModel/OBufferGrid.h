@@ -58,20 +58,22 @@ inline int SampleBits(int bitsPerAxis, int level)
   return bitsPerAxis == 0 ? 0 : std::min(MaximumBitsPerAxis, bitsPerAxis + level);
 }
 
-/// Quantize an offset o (grid units, nominally in [-1/2, 1/2]) to one of 2^bits levels.
+/// Quantize an offset o (grid units, nominally in [-1/2, 1/2]) to one of 2^bits levels:
+/// floor((o + 1/2) 2^bits), clamped to the levels. (Truncation is the floor once the value is
+/// known to be in [0, 2^bits): no libm call, as x86-64's baseline has no rounding instruction.)
 inline std::uint32_t QuantizeOffset(double o, int bits)
 {
   const double levels = static_cast<double>(std::uint32_t(1) << bits);
-  double q = std::floor((o + 0.5) * levels);
-  if (!(q >= 0.0)) // also catches NaN
+  const double v = (o + 0.5) * levels;
+  if (!(v >= 0.0)) // also catches NaN
   {
-    q = 0.0;
+    return 0;
   }
-  if (q > levels - 1.0)
+  if (v >= levels)
   {
-    q = levels - 1.0;
+    return (std::uint32_t(1) << bits) - 1;
   }
-  return static_cast<std::uint32_t>(q);
+  return static_cast<std::uint32_t>(v);
 }
 
 /// The offset (grid units) a quantized level stands for: the centre of the level.
@@ -182,7 +184,9 @@ struct Grid
       {
         return false; // outside, or NaN
       }
-      double i = std::floor(u + 0.5);
+      // floor(u + 1/2) by truncation (u is in range here: no libm call, as in QuantizeOffset)
+      double i = static_cast<double>(static_cast<std::int64_t>(u + 0.5));
+      i = i > u + 0.5 ? i - 1.0 : i;
       i = i < 0.0 ? 0.0 : i;
       i = i > top - 0.5 ? top - 0.5 : i;
       ijk[a] = static_cast<std::int64_t>(i);

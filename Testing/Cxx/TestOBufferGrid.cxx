@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 #include <random>
 
 namespace
@@ -80,6 +83,57 @@ TEST(OBufferGrid, QuantizationErrorBoundForEveryBitCount)
 }
 
 // The paper's one-byte 2D case: 4 bits per axis, at most sqrt(2)/32 pixel.
+// QuantizeOffset and Locate floor by truncation; std::floor is the independent reference, on
+// level boundaries, their neighbours one ulp either side, signed zeros, NaN, infinities and
+// values far outside the cell.
+TEST(OBufferGrid, QuantizationFloorsAsStdFloor)
+{
+  for (int bits = 1; bits <= obuffer::MaximumBitsPerAxis; ++bits)
+  {
+    const double levels = static_cast<double>(std::uint32_t(1) << bits);
+    std::vector<double> values = { -0.0, 0.0, -0.5, 0.5, -1e300, 1e300, 3.0, -3.0,
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+      -std::numeric_limits<double>::infinity() };
+    for (int q = 0; q <= (1 << std::min(bits, 8)); ++q)
+    {
+      const double boundary = q / levels - 0.5;
+      values.push_back(boundary);
+      values.push_back(std::nextafter(boundary, -1.0));
+      values.push_back(std::nextafter(boundary, 1.0));
+    }
+    for (double o : values)
+    {
+      double reference = std::floor((o + 0.5) * levels);
+      reference = !(reference >= 0.0) ? 0.0 : std::min(reference, levels - 1.0);
+      EXPECT_EQ(obuffer::QuantizeOffset(o, bits), static_cast<std::uint32_t>(reference))
+        << "bits " << bits << " offset " << o;
+    }
+  }
+  const obuffer::Grid g = MakeGrid(3, 8, 0.25, -1.0);
+  std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> position(-1.2, -1.0 + 0.25 * 37);
+  for (int k = 0; k < 20000; ++k)
+  {
+    double x[3] = { position(random), position(random), position(random) };
+    if (k % 3 == 0)
+    {
+      x[k % 2] = -1.0 + 0.25 * (0.5 + (k % 37)); // on a cell boundary
+    }
+    std::int64_t ijk[3];
+    double offset[3];
+    if (!g.Locate(x, ijk, offset))
+    {
+      continue;
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      const double u = (x[a] - g.Origin[a]) / g.Spacing[a];
+      const double i = std::max(0.0, std::min(36.0, std::floor(u + 0.5))); // 37 grid points
+      EXPECT_EQ(ijk[a], static_cast<std::int64_t>(i)) << x[a];
+    }
+  }
+}
+
 TEST(OBufferGrid, PaperOneByteCase)
 {
   const obuffer::Grid g = MakeGrid(2, 4);
