@@ -790,26 +790,38 @@ public:
     {
       return Warped;
     }
-    // Colour, shaded by the headlight when asked (two-sided, as volume shading is).
-    // rgb1 is (r, g, b, 1): "over" updates colour and opacity in one vector operation.
-    Float4 rgb1 = { record.Color[0] * (1.0f / 255.0f), record.Color[1] * (1.0f / 255.0f),
-      record.Color[2] * (1.0f / 255.0f), 1.0f };
     const float scale = 1.0f / SplatSample::NormalScale;
     const float normal[3] = { record.Normal[0] * scale, record.Normal[1] * scale,
       record.Normal[2] * scale };
-    if (mat.Shade && this->In.Normals)
-    {
-      const float* n = normal;
-      const double ndl = std::fabs(n[0] * this->Cam.Light[0] + n[1] * this->Cam.Light[1] +
-        n[2] * this->Cam.Light[2]);
-      const double diffuse = mat.Ambient + mat.Diffuse * ndl;
-      const double specular =
-        this->SpecularTable[static_cast<size_t>(m)][static_cast<size_t>(std::min(1.0, ndl) * ShadeSteps + 0.5)];
-      for (int k = 0; k < 3; ++k)
+    // The colour as (r, g, b, 1), so that "over" updates colour and opacity in one vector
+    // operation; shaded by the headlight when asked (two-sided, as volume shading is). Worked
+    // out when a pixel first takes it: a disk of a translucent surface often falls on pixels
+    // its own surface has covered already.
+    Float4 rgb1;
+    bool shaded = false;
+    auto colour = [&]() -> const Float4& {
+      if (shaded)
       {
-        rgb1[k] = static_cast<float>(std::min(1.0, rgb1[k] * diffuse + specular));
+        return rgb1;
       }
-    }
+      shaded = true;
+      rgb1 = Float4{ record.Color[0] * (1.0f / 255.0f), record.Color[1] * (1.0f / 255.0f),
+        record.Color[2] * (1.0f / 255.0f), 1.0f };
+      if (mat.Shade && this->In.Normals)
+      {
+        const float* n = normal;
+        const double ndl = std::fabs(n[0] * this->Cam.Light[0] + n[1] * this->Cam.Light[1] +
+          n[2] * this->Cam.Light[2]);
+        const double diffuse = mat.Ambient + mat.Diffuse * ndl;
+        const double specular = this->SpecularTable[static_cast<size_t>(m)]
+                                                   [static_cast<size_t>(std::min(1.0, ndl) * ShadeSteps + 0.5)];
+        for (int k = 0; k < 3; ++k)
+        {
+          rgb1[k] = static_cast<float>(std::min(1.0, rgb1[k] * diffuse + specular));
+        }
+      }
+      return rgb1;
+    };
     if (mat.Surface)
     {
       // |cos| of the angle between the surface and the view (clamped at 76 degrees; no
@@ -847,12 +859,12 @@ public:
       const float layer = static_cast<float>(this->Cam.Parallel ? c[2] : c[3]);
       this->CompositeDisk(sx, sy, e, px0, px1, py0, py1, depth, layer,
         static_cast<float>(thickness * this->LayerScale), static_cast<std::uint8_t>(m + 1), alpha,
-        rgb1, strip);
+        colour, strip);
     }
     else
     {
       this->CompositeGaussian(
-        sx, sy, inverseSigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
+        sx, sy, inverseSigma2, normalization, px0, px1, py0, py1, depth, alpha, colour(), strip);
     }
     return Splatted;
   }
@@ -955,9 +967,10 @@ public:
    * the nearest in visibility order, gives the surface's colour and opacity. A surface seen
    * again farther on (the back of a head) or another surface composites as usual.
    */
+  template <typename Colour>
   void CompositeDisk(double sx, double sy, const Ellipse& e, int px0, int px1, int py0, int py1,
     float depth, float layer, float tolerance, std::uint8_t material, float alpha,
-    const Float4& rgb1, StripState& strip) const
+    const Colour& colour, StripState& strip) const
   {
     const int width = this->Cam.Width;
     const double inverseA = 1.0 / e.A;
@@ -993,7 +1006,7 @@ public:
         {
           continue;
         }
-        if (this->Over(pixel, alpha, rgb1) && this->Opt.EarlyTermination)
+        if (this->Over(pixel, alpha, colour()) && this->Opt.EarlyTermination)
         {
           strip.Opaque(px, py);
         }
