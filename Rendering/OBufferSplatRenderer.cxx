@@ -383,8 +383,10 @@ public:
       --this->Open;
       --this->TileOpen[static_cast<size_t>(((py - this->Y0) / TileSize) * this->TilesPerRow + px / TileSize)];
     }
-    /// Whether some tile of the strip within [xmin, xmax] x [ymin, ymax] is opaque.
-    bool AnyCovered(int xmin, int xmax, int ymin, int ymax) const
+    /// All (or, with All false, some) of the strip's tiles within [xmin, xmax] x [ymin, ymax]
+    /// (inside the image) are opaque: the pixels there cannot take any more colour.
+    template <bool All>
+    bool TilesOpaque(int xmin, int xmax, int ymin, int ymax) const
     {
       const int r0 = (std::max(ymin, this->Y0) - this->Y0) / TileSize;
       const int r1 = (std::min(ymax, this->Y1 - 1) - this->Y0) / TileSize;
@@ -392,31 +394,13 @@ public:
       {
         for (int t = xmin / TileSize; t <= xmax / TileSize; ++t)
         {
-          if (this->TileOpen[static_cast<size_t>(r * this->TilesPerRow + t)] <= 0)
+          if ((this->TileOpen[static_cast<size_t>(r * this->TilesPerRow + t)] <= 0) != All)
           {
-            return true;
+            return !All;
           }
         }
       }
-      return false;
-    }
-    /// Whether the pixels [xmin, xmax] x [ymin, ymax] (inside the image) of the strip are all
-    /// opaque, as far as the tiles tell.
-    bool Covered(int xmin, int xmax, int ymin, int ymax) const
-    {
-      const int r0 = (std::max(ymin, this->Y0) - this->Y0) / TileSize;
-      const int r1 = (std::min(ymax, this->Y1 - 1) - this->Y0) / TileSize;
-      for (int r = r0; r <= r1; ++r)
-      {
-        for (int t = xmin / TileSize; t <= xmax / TileSize; ++t)
-        {
-          if (this->TileOpen[static_cast<size_t>(r * this->TilesPerRow + t)] > 0)
-          {
-            return false;
-          }
-        }
-      }
-      return true;
+      return All;
     }
   };
   static constexpr int TileSize = 8;
@@ -456,7 +440,8 @@ public:
       {
         continue;
       }
-      if (this->Opt.EarlyTermination && (strip.Open <= 0 || strip.Covered(fb.XMin, fb.XMax, fb.YMin, fb.YMax)))
+      if (this->Opt.EarlyTermination &&
+        (strip.Open <= 0 || strip.TilesOpaque<true>(fb.XMin, fb.XMax, fb.YMin, fb.YMax)))
       {
         ++stats.BricksOccluded;
         continue;
@@ -525,15 +510,16 @@ public:
     };
     // Rows wholly on one side of the eye's x are walked in one direction.
     const bool ascending = ex <= 0.0, descending = ex >= edge - 1;
-    // Testing the box of a row or a slab pays where it can fail: in a brick that crosses the strip's edge
-    // or whose rectangle is partly opaque already.
+    // Testing the box of a row or a slab pays where it can fail: in a brick that crosses the
+    // strip's edge or whose rectangle is partly opaque already.
     const bool straddles = fb.YMin < y0 || fb.YMax >= y1;
     std::int64_t warped = 0, splatted = 0;
     for (int zi = 0; zi < nz; ++zi)
     {
       const int z = order[2][zi];
       const bool testBoxes = straddles ||
-        (this->Opt.EarlyTermination && strip.AnyCovered(fb.XMin, fb.XMax, fb.YMin, fb.YMax));
+        (this->Opt.EarlyTermination &&
+          strip.TilesOpaque<false>(fb.XMin, fb.XMax, fb.YMin, fb.YMax));
       if (testBoxes && g.Dimension == 3)
       {
         const size_t slab = static_cast<size_t>(edge * z);
@@ -665,14 +651,15 @@ public:
     {
       return false;
     }
-    return !(this->Opt.EarlyTermination && strip.Covered(xa, xb, ya, yb));
+    return !(this->Opt.EarlyTermination && strip.TilesOpaque<true>(xa, xb, ya, yb));
   }
 
   /// The largest footprint radius (pixels) of any sample at 1/w = inv (Splat's rules).
   float MaximumRadius(float inv) const
   {
     const float disk = std::max(0.5f, this->DiskPixels * inv);
-    const float gauss = std::min(31.0f, 2.0f * std::max(0.5f, this->SigmaPerCell * this->CellPixels * inv));
+    const float gauss =
+      std::min(31.0f, 2.0f * std::max(0.5f, this->SigmaPerCell * this->CellPixels * inv));
     return std::max(disk, gauss);
   }
 
@@ -813,8 +800,8 @@ public:
         const double ndl = std::fabs(n[0] * this->Cam.Light[0] + n[1] * this->Cam.Light[1] +
           n[2] * this->Cam.Light[2]);
         const double diffuse = mat.Ambient + mat.Diffuse * ndl;
-        const double specular = this->SpecularTable[static_cast<size_t>(m)]
-                                                   [static_cast<size_t>(std::min(1.0, ndl) * ShadeSteps + 0.5)];
+        const size_t step = static_cast<size_t>(std::min(1.0, ndl) * ShadeSteps + 0.5);
+        const double specular = this->SpecularTable[static_cast<size_t>(m)][step];
         for (int k = 0; k < 3; ++k)
         {
           rgb1[k] = static_cast<float>(std::min(1.0, rgb1[k] * diffuse + specular));
