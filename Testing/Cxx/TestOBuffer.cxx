@@ -283,6 +283,49 @@ TEST(OBuffer, BuilderDropsOutsideAndDeletedSamples)
   EXPECT_FALSE(builder->SetGrid(origin, h, d, 3, 17));
 }
 
+// SetNumberOfSamples starts every id unset, also when it reuses the memory of samples set
+// before (its arrays are resized without zeroing and then filled by the threads): only the
+// ids set afterwards are in the output.
+TEST(OBuffer, SetNumberOfSamplesForgetsEarlierSamples)
+{
+  vtkNew<vtkOBufferBuilder> builder;
+  const double origin[3] = { 0, 0, 0 };
+  const double h[3] = { 1, 1, 1 };
+  const int d[3] = { 64, 64, 64 };
+  ASSERT_TRUE(builder->SetGrid(origin, h, d, 3, 8));
+  const vtkIdType n = 100000;
+  auto position = [](vtkIdType i, double x[3]) {
+    x[0] = static_cast<double>(i % 61) + 0.3;
+    x[1] = static_cast<double>((i / 61) % 59) - 0.2;
+    x[2] = static_cast<double>(i % 53) + 0.1;
+  };
+  builder->SetNumberOfSamples(n);
+  double x[3];
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    position(i, x);
+    ASSERT_TRUE(builder->SetSample(i, x));
+  }
+  builder->SetNumberOfSamples(n);
+  for (vtkIdType i = 0; i < n; i += 2)
+  {
+    position(i, x);
+    builder->SetSample(i, x);
+  }
+  vtkNew<vtkOBuffer> ob;
+  ASSERT_TRUE(builder->Finalize(ob));
+  ASSERT_EQ(ob->GetNumberOfSamples(), n / 2);
+  // And they are where they were put, within the quantization bound (no stale offsets).
+  for (vtkIdType s = 0; s < ob->GetNumberOfSamples(); ++s)
+  {
+    double p[3];
+    ob->GetSamplePosition(s, p);
+    EXPECT_NEAR(p[0] - std::floor(p[0]), 0.3, 0.5 / 256 + 1e-12);
+    EXPECT_NEAR(p[1] - std::floor(p[1]), 0.8, 0.5 / 256 + 1e-12);
+    EXPECT_NEAR(p[2] - std::floor(p[2]), 0.1, 0.5 / 256 + 1e-12);
+  }
+}
+
 TEST(OBuffer, ShallowAndDeepCopies)
 {
   const auto samples = RandomSamples(2000, 0.0, 9.0, 6);
