@@ -34,6 +34,15 @@ from obuffer import (vtkImageDataToOBuffer, vtkMergeOBuffers, vtkOBufferErrorMet
                      vtkOBufferWriter, vtkPolyDataToOBuffer)
 
 
+def save_window(window, path):
+    grab = vtkWindowToImageFilter()
+    grab.SetInput(window)
+    writer = vtkPNGWriter()
+    writer.SetFileName(path)
+    writer.SetInputConnection(grab.GetOutputPort())
+    writer.Write()
+
+
 def quaternion_matrix(q):
     x, y, z, w = q
     return np.array([
@@ -91,12 +100,7 @@ def render(polydata, path, size=600):
     window.SetSize(size, size)
     window.AddRenderer(renderer)
     window.Render()
-    grab = vtkWindowToImageFilter()
-    grab.SetInput(window)
-    writer = vtkPNGWriter()
-    writer.SetFileName(path)
-    writer.SetInputConnection(grab.GetOutputPort())
-    writer.Write()
+    save_window(window, path)
 
 
 def point_clouds(data, out, report):
@@ -161,15 +165,6 @@ def _nearest_error(decoded, original):
         q = original[locator.FindClosestPoint(p)]
         worst = max(worst, float(np.linalg.norm(p - q)))
     return worst
-
-
-def save_window(window, path):
-    grab = vtkWindowToImageFilter()
-    grab.SetInput(window)
-    writer = vtkPNGWriter()
-    writer.SetFileName(path)
-    writer.SetInputConnection(grab.GetOutputPort())
-    writer.Write()
 
 
 def splat_window(obuffer, prop, surfaces, size=600, elevation=0.0, azimuth=0.0, zoom=1.3,
