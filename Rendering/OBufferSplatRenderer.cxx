@@ -654,13 +654,16 @@ public:
     return !(this->Opt.EarlyTermination && strip.TilesOpaque<true>(xa, xb, ya, yb));
   }
 
-  /// The largest footprint radius (pixels) of any sample at 1/w = inv (Splat's rules).
+  /// Footprint radii in pixels at 1/w = inv: a surface disk, and a Gaussian of that sigma
+  /// (cut at 2 sigma, sigma held at half a pixel at least).
+  float DiskRadius(float inv) const { return std::max(0.5f, this->DiskPixels * inv); }
+  static float GaussianRadius(float sigma) { return std::min(31.0f, 2.0f * std::max(0.5f, sigma)); }
+
+  /// The largest footprint radius (pixels) of any sample at 1/w = inv.
   float MaximumRadius(float inv) const
   {
-    const float disk = std::max(0.5f, this->DiskPixels * inv);
-    const float gauss =
-      std::min(31.0f, 2.0f * std::max(0.5f, this->SigmaPerCell * this->CellPixels * inv));
-    return std::max(disk, gauss);
+    return std::max(
+      this->DiskRadius(inv), GaussianRadius(this->SigmaPerCell * this->CellPixels * inv));
   }
 
   /// What Splat did with a sample.
@@ -740,7 +743,7 @@ public:
     float radius, inverseSigma2 = 1.0f, normalization = 1.0f;
     if (mat.Surface)
     {
-      radius = std::max(0.5f, this->DiskPixels * inv);
+      radius = this->DiskRadius(inv);
     }
     else
     {
@@ -748,15 +751,14 @@ public:
       // cell^2 / (2 pi sigma^2), a constant unless sigma is held at half a pixel.
       const float cell = this->CellPixels * inv; // projected cell size, pixels
       const float sigma = this->SigmaPerCell * cell;
+      radius = GaussianRadius(sigma);
       if (sigma >= 0.5f)
       {
-        radius = std::min(31.0f, 2.0f * sigma);
         inverseSigma2 = this->InverseSigmaPerCell2 * (c[3] * c[3]);
         normalization = std::min(1.0f, this->GaussianWeight);
       }
       else
       {
-        radius = 1.0f;
         inverseSigma2 = 4.0f;
         normalization = std::min(1.0f, cell * cell * (4.0f / (2.0f * 3.14159265f)));
       }
