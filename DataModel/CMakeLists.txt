@@ -8,7 +8,7 @@ set(classes
 set(nowrap_classes
   vtkOBufferPositionArray)
 set(nowrap_headers
-  OBufferDefaultInitAllocator.h
+  OBufferBulkAllocator.h
   OBufferGrid.h
   OBufferRadixSort.h)
 

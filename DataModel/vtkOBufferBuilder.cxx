@@ -171,9 +171,9 @@ void GatherTuples(
 struct BuildInput
 {
   const obuffer::Grid* Grid;
-  obuffer::DefaultInitVector<std::uint64_t>* Keys; // consumed: the packed sort reuses it
-  const obuffer::DefaultInitVector<std::uint16_t>* Quantized;
-  const obuffer::DefaultInitVector<float>* FloatOffsets;
+  obuffer::BulkVector<std::uint64_t>* Keys; // consumed: the packed sort reuses it
+  const obuffer::BulkVector<std::uint16_t>* Quantized;
+  const obuffer::BulkVector<float>* FloatOffsets;
   int CellRule;
   int MaximumLevel;
   vtkDataArray* Priority;
@@ -192,7 +192,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   using Element = typename Traits::Element;
   const obuffer::Grid& g = *in.Grid;
   const int d = g.Dimension;
-  obuffer::DefaultInitVector<std::uint64_t>& keys = *in.Keys;
+  obuffer::BulkVector<std::uint64_t>& keys = *in.Keys;
   const vtkIdType n = static_cast<vtkIdType>(keys.size());
 
   // 1. Count the valid samples and find the largest key.
@@ -218,8 +218,8 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
 
   // 2. The elements to sort, in id order, and a spare buffer (neither is touched beforehand:
   //    fresh pages are filled by the parallel loops).
-  std::unique_ptr<Element[]> own;
-  std::unique_ptr<Element[]> spare;
+  obuffer::BulkArray<Element> own;
+  obuffer::BulkArray<Element> spare;
   Element* data = nullptr;
   vtkIdType count = 0;
   int keyBits = 0;
@@ -242,7 +242,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   else
   {
     keyBits = obuffer::BitWidth(topKey);
-    own.reset(new Element[static_cast<size_t>(std::max<vtkIdType>(valid, 1))]);
+    own = obuffer::MakeBulkArray<Element>(static_cast<size_t>(std::max<vtkIdType>(valid, 1)));
     data = own.get();
     count = valid;
     ForChunks(n, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
@@ -256,7 +256,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
       }
     });
   }
-  spare.reset(new Element[static_cast<size_t>(std::max<vtkIdType>(count, 1))]);
+  spare = obuffer::MakeBulkArray<Element>(static_cast<size_t>(std::max<vtkIdType>(count, 1)));
 
   // 3. Sort; the valid samples come first.
   Element* sorted = obuffer::RadixSort(data, spare.get(), count, keyBits,
@@ -387,7 +387,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
 
   // 5. Local indices.
   vtkNew<vtkUnsignedShortArray> local;
-  local->SetNumberOfTuples(m);
+  obuffer::AllocateBulkTuples(local.GetPointer(), m);
   unsigned short* l = local->GetPointer(0);
   vtkSMPTools::For(0, m, [&](vtkIdType b, vtkIdType e) {
     for (vtkIdType j = b; j < e; ++j)
@@ -434,7 +434,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   {
     auto floats = vtkSmartPointer<vtkFloatArray>::New();
     floats->SetNumberOfComponents(d);
-    floats->SetNumberOfTuples(m);
+    obuffer::AllocateBulkTuples(floats.Get(), m);
     if (m > 0)
     {
       GatherTuples(reinterpret_cast<const unsigned char*>(in.FloatOffsets->data()),
@@ -446,7 +446,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   {
     auto bytes = vtkSmartPointer<vtkUnsignedCharArray>::New();
     bytes->SetNumberOfComponents(d);
-    bytes->SetNumberOfTuples(m);
+    obuffer::AllocateBulkTuples(bytes.Get(), m);
     const std::uint16_t* q = in.Quantized->data();
     unsigned char* o = bytes->GetPointer(0);
     vtkSMPTools::For(0, m, [&](vtkIdType b, vtkIdType e) {
@@ -469,7 +469,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   {
     auto shorts = vtkSmartPointer<vtkUnsignedShortArray>::New();
     shorts->SetNumberOfComponents(d);
-    shorts->SetNumberOfTuples(m);
+    obuffer::AllocateBulkTuples(shorts.Get(), m);
     if (m > 0)
     {
       GatherTuples(reinterpret_cast<const unsigned char*>(in.Quantized->data()),
@@ -489,10 +489,10 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
     vtkSmartPointer<vtkAbstractArray> out = vtk::TakeSmartPointer(a->NewInstance());
     out->SetName(a->GetName());
     out->SetNumberOfComponents(a->GetNumberOfComponents());
-    out->SetNumberOfTuples(m);
     if (a->GetArrayType() == vtkAbstractArray::AoSDataArrayTemplate &&
       out->GetArrayType() == vtkAbstractArray::AoSDataArrayTemplate && a->GetDataTypeSize() > 0)
     {
+      obuffer::AllocateBulkTuples(out.Get(), m);
       const size_t tupleBytes = static_cast<size_t>(a->GetDataTypeSize()) *
         static_cast<size_t>(a->GetNumberOfComponents());
       if (m > 0 && tupleBytes > 0)
@@ -504,6 +504,7 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
     }
     else
     {
+      out->SetNumberOfTuples(m);
       if (!ids)
       {
         ids = vtkSmartPointer<vtkIdList>::New();
@@ -549,9 +550,9 @@ vtkOBufferBuilder::~vtkOBufferBuilder()
 
 void vtkOBufferBuilder::Reset()
 {
-  obuffer::DefaultInitVector<std::uint64_t>().swap(this->Keys);
-  obuffer::DefaultInitVector<std::uint16_t>().swap(this->Quantized);
-  obuffer::DefaultInitVector<float>().swap(this->FloatOffsets);
+  obuffer::BulkVector<std::uint64_t>().swap(this->Keys);
+  obuffer::BulkVector<std::uint16_t>().swap(this->Quantized);
+  obuffer::BulkVector<float>().swap(this->FloatOffsets);
   this->SampleData = vtkSmartPointer<vtkPointData>::New();
   this->ResizeLevels(0);
 }

@@ -26,7 +26,7 @@
 #include "vtkOBufferDataModelModule.h" // for export macro
 #include "vtkSmartPointer.h"
 
-#include "OBufferDefaultInitAllocator.h" // for the sample arrays
+#include "OBufferBulkAllocator.h" // for the sample arrays
 
 #include <cstdint>
 #include <vector>
@@ -132,10 +132,10 @@ protected:
   int MaximumLevel = 0;
   char* PriorityArrayName = nullptr;
 
-  // Filled by the threads after resizing (see OBufferDefaultInitAllocator.h).
-  obuffer::DefaultInitVector<std::uint64_t> Keys;      // obuffer::InvalidKey: outside or deleted
-  obuffer::DefaultInitVector<std::uint16_t> Quantized; // Dimension per sample, when BitsPerAxis > 0
-  obuffer::DefaultInitVector<float> FloatOffsets;      // Dimension per sample, when BitsPerAxis == 0
+  // Filled by the threads after resizing (see OBufferBulkAllocator.h).
+  obuffer::BulkVector<std::uint64_t> Keys;      // obuffer::InvalidKey: outside or deleted
+  obuffer::BulkVector<std::uint16_t> Quantized; // Dimension per sample, when BitsPerAxis > 0
+  obuffer::BulkVector<float> FloatOffsets;      // Dimension per sample, when BitsPerAxis == 0
   vtkSmartPointer<vtkPointData> SampleData;
 
 private:

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // vtkOBuffer and vtkOBufferBuilder: render form, cell lookup, copies, adoption, memory.
+#include "OBufferBulkAllocator.h"
 #include "OBufferGrid.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
@@ -20,6 +21,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <map>
 #include <random>
 #include <tuple>
@@ -324,6 +328,46 @@ TEST(OBuffer, SetNumberOfSamplesForgetsEarlierSamples)
     EXPECT_NEAR(p[1] - std::floor(p[1]), 0.8, 0.5 / 256 + 1e-12);
     EXPECT_NEAR(p[2] - std::floor(p[2]), 0.1, 0.5 / 256 + 1e-12);
   }
+}
+
+TEST(OBufferBulkAllocator, LargeBlocksStartOnAHugePageAndBelongToTheirArrays)
+{
+  // Blocks from BulkBytes on start on a 2 MiB boundary (a huge page can back them whole).
+  for (std::size_t bytes : { obuffer::BulkBytes, obuffer::BulkBytes + 12345 })
+  {
+    void* p = obuffer::AllocateBulk(bytes);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % obuffer::HugePageBytes, 0u) << bytes;
+    std::memset(p, 0x5a, bytes);
+    std::free(p);
+  }
+  void* empty = obuffer::AllocateBulk(0);
+  EXPECT_NE(empty, nullptr) << "an empty block is still a block to free";
+  std::free(empty);
+
+  // A VTK array given bulk tuples has them, owns them (VTK_DATA_ARRAY_FREE: released and
+  // regrown by free and realloc, which the sanitizer build checks) and grows as usual.
+  const vtkIdType tuples = 700000; // 8.4 MB: a huge-page block
+  vtkNew<vtkFloatArray> a;
+  a->SetNumberOfComponents(3);
+  obuffer::AllocateBulkTuples(a.Get(), tuples);
+  ASSERT_EQ(a->GetNumberOfTuples(), tuples);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(a->GetPointer(0)) % obuffer::HugePageBytes, 0u);
+  float* f = a->GetPointer(0);
+  for (vtkIdType i = 0; i < 3 * tuples; ++i)
+  {
+    f[i] = static_cast<float>(i % 1000);
+  }
+  const float extra[3] = { -1.0f, -2.0f, -3.0f };
+  a->InsertNextTuple(extra);
+  ASSERT_EQ(a->GetNumberOfTuples(), tuples + 1);
+  EXPECT_EQ(a->GetValue(3 * tuples - 1), static_cast<float>((3 * tuples - 1) % 1000));
+  EXPECT_EQ(a->GetValue(3 * tuples + 2), -3.0f);
+
+  // The vector leaves trivial elements as the threads will write them (no zeroing pass).
+  obuffer::BulkVector<std::uint64_t> v(16, 7u);
+  v.resize(obuffer::BulkBytes / sizeof(std::uint64_t));
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(v.data()) % obuffer::HugePageBytes, 0u);
+  EXPECT_EQ(v[15], 7u);
 }
 
 TEST(OBuffer, ShallowAndDeepCopies)
