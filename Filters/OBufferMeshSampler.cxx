@@ -46,12 +46,12 @@ constexpr double PoissonSmallest = 0.05;
 
 struct Mesh
 {
-  std::vector<Vec3> P;                 // grid coordinates
+  BulkVector<Vec3> P;                  // grid coordinates
   const std::int64_t* T = nullptr;     // triangles
-  std::vector<Vec3> Normal;            // unit normal per triangle (zero when degenerate)
-  std::vector<double> Offset;          // plane offset n.x per triangle
-  std::vector<double> Area;            // full area per triangle
-  std::vector<std::uint64_t> VertexKey; // sort key of each point's cell (InvalidKey outside)
+  BulkVector<Vec3> Normal;             // unit normal per triangle (zero when degenerate)
+  BulkVector<double> Offset;           // plane offset n.x per triangle
+  BulkVector<double> Area;             // full area per triangle
+  BulkVector<std::uint64_t> VertexKey; // sort key of each point's cell (InvalidKey outside)
   const Grid* G = nullptr;
   Vec3 Corner(std::int64_t t, int k) const { return P[static_cast<size_t>(T[3 * t + k])]; }
 };
@@ -640,7 +640,7 @@ void GridPointOfKey(const Grid& g, std::uint64_t key, std::int64_t ijk[3])
 } // namespace
 
 std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& options,
-  std::vector<MeshSample>& samples, MeshSamplerStatistics* statistics,
+  MeshSampleVector& samples, MeshSamplerStatistics* statistics,
   void (*progress)(void*, double), void* progressData)
 {
   samples.clear();
@@ -730,9 +730,9 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       chunkStart[static_cast<size_t>(c)] + static_cast<std::int64_t>(chunkIncidences[c].size());
   }
   const std::int64_t ni = chunkStart.back();
-  std::unique_ptr<Incidence[]> incidences(new Incidence[static_cast<size_t>(std::max<std::int64_t>(ni, 1))]);
+  BulkArray<Incidence> incidences = MakeBulkArray<Incidence>(static_cast<size_t>(std::max<std::int64_t>(ni, 1)));
   {
-    std::unique_ptr<Incidence[]> scratch(new Incidence[static_cast<size_t>(std::max<std::int64_t>(ni, 1))]);
+    BulkArray<Incidence> scratch = MakeBulkArray<Incidence>(static_cast<size_t>(std::max<std::int64_t>(ni, 1)));
     vtkSMPTools::For(0, chunks, 1, [&](std::int64_t c0, std::int64_t c1) {
       for (std::int64_t c = c0; c < c1; ++c)
       {
@@ -753,8 +753,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   report(0.4);
 
   // Cell runs, and the sorted keys of the cells (for the neighbour lookups of the Poisson pass).
-  std::vector<std::int64_t> cellStart;
-  std::vector<std::uint64_t> cellKeys;
+  BulkVector<std::int64_t> cellStart;
+  BulkVector<std::uint64_t> cellKeys;
   for (std::int64_t i = 0; i < ni; ++i)
   {
     if (i == 0 || incidences[i].Key != incidences[i - 1].Key)
@@ -771,7 +771,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   Sampler sampler(mesh, options);
   const std::int64_t blocks = (numberOfCells + CellBlock - 1) / CellBlock;
   std::vector<BlockOutput> blockOutput(static_cast<size_t>(blocks));
-  std::vector<std::int64_t> cellFirst(static_cast<size_t>(numberOfCells), -1); // block-local
+  BulkVector<std::int64_t> cellFirst(static_cast<size_t>(numberOfCells), -1); // block-local
   vtkSMPTools::For(0, blocks, 1, [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b)
     {
@@ -812,8 +812,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   }
   stats.CellTrianglePairs = ni;
   samples.resize(static_cast<size_t>(blockStart.back()));
-  std::vector<char> isDeferred(samples.size(), 0);
-  std::vector<std::int64_t> deferredCell; // cell of each deferred sample, by sample index
+  BulkVector<char> isDeferred(samples.size(), 0);
+  BulkVector<std::int64_t> deferredCell; // cell of each deferred sample, by sample index
   deferredCell.assign(samples.size(), -1);
   vtkSMPTools::For(0, blocks, 1, [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b)

@@ -39,6 +39,7 @@
 #ifndef OBufferMeshSampler_h
 #define OBufferMeshSampler_h
 
+#include "OBufferBulkAllocator.h"
 #include "OBufferGrid.h"
 
 #include <cstdint>
@@ -76,6 +77,9 @@ struct MeshSample
   float Error;        ///< patch-to-tangent-plane deviation, grid units
 };
 
+/// The samples of a mesh (one per marked cell or subcell: large, filled by the threads).
+using MeshSampleVector = BulkVector<MeshSample>;
+
 struct MeshSamplerStatistics
 {
   std::int64_t MarkedCells = 0;
@@ -91,7 +95,7 @@ struct MeshSamplerStatistics
  * `progress`, when given, is called with values in [0, 1].
  */
 std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& options,
-  std::vector<MeshSample>& samples, MeshSamplerStatistics* statistics = nullptr,
+  MeshSampleVector& samples, MeshSamplerStatistics* statistics = nullptr,
   void (*progress)(void*, double) = nullptr, void* progressData = nullptr);
 
 } // namespace obuffer

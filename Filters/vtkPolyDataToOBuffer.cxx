@@ -193,8 +193,8 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
 {
   // Triangles on the fly: polygons as fans (quads split on the shorter diagonal), strips with
   // alternating winding. Each triangle remembers its cell, for cell-data attributes.
-  std::vector<std::int64_t> triangles;
-  std::vector<vtkIdType> sourceCell;
+  obuffer::BulkVector<std::int64_t> triangles;
+  obuffer::BulkVector<vtkIdType> sourceCell;
   vtkPoints* points = input->GetPoints();
   const vtkIdType numberOfVerts = input->GetNumberOfVerts() + input->GetNumberOfLines();
   vtkIdType cellId = numberOfVerts;
@@ -257,7 +257,7 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
       return false;
     }
   }
-  std::vector<double> xyz(static_cast<size_t>(3 * np));
+  obuffer::BulkVector<double> xyz(static_cast<size_t>(3 * np));
   vtkSMPTools::For(0, np, [&](vtkIdType begin, vtkIdType end) {
     for (vtkIdType i = begin; i < end; ++i)
     {
@@ -275,7 +275,7 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
   options.Mode = this->Mode;
   options.MaximumError = this->MaximumError;
   options.MaximumLevel = this->MaximumLevel;
-  std::vector<obuffer::MeshSample> samples;
+  obuffer::MeshSampleVector samples;
   const std::string why = obuffer::SampleMesh(mesh, options, samples, nullptr,
     [](void* self, double value) {
       static_cast<vtkPolyDataToOBuffer*>(self)->UpdateProgress(0.1 + 0.8 * value);
@@ -325,7 +325,8 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
   {
     sampleData->AddArray(errors);
   }
-  this->InterpolateAttributes(input, samples, triangles, sourceCell, sampleData);
+  this->InterpolateAttributes(input, samples.data(), static_cast<vtkIdType>(samples.size()),
+    triangles.data(), sourceCell.data(), sampleData);
   this->UpdateProgress(0.95);
   if (!builder->Finalize(output))
   {
@@ -336,10 +337,10 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
 }
 
 void vtkPolyDataToOBuffer::InterpolateAttributes(vtkPolyData* input,
-  const std::vector<obuffer::MeshSample>& samples, const std::vector<std::int64_t>& triangles,
-  const std::vector<vtkIdType>& sourceCell, vtkPointData* sampleData)
+  const obuffer::MeshSample* samples, vtkIdType numberOfSamples, const std::int64_t* triangles,
+  const vtkIdType* sourceCell, vtkPointData* sampleData)
 {
-  const vtkIdType m = static_cast<vtkIdType>(samples.size());
+  const vtkIdType m = numberOfSamples;
   vtkPointData* pd = input->GetPointData();
   vtkDataArray* inputNormals = pd->GetNormals();
   // Point arrays: barycentric interpolation on the sample's triangle (integers rounded).
@@ -360,7 +361,7 @@ void vtkPolyDataToOBuffer::InterpolateAttributes(vtkPolyData* input,
       for (vtkIdType s = begin; s < end; ++s)
       {
         const obuffer::MeshSample& sample = samples[static_cast<size_t>(s)];
-        const std::int64_t* tri = triangles.data() + 3 * sample.Triangle;
+        const std::int64_t* tri = triangles + 3 * sample.Triangle;
         for (int c = 0; c < nc; ++c)
         {
           double v = 0.0;

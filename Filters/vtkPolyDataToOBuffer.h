@@ -45,7 +45,6 @@
 #include "vtkOBufferFiltersModule.h" // for export macro
 
 #include <cstdint> // for std::int64_t
-#include <vector>  // for std::vector
 
 class vtkOBuffer;
 class vtkPointData;
@@ -133,8 +132,8 @@ protected:
   bool FitBaseGrid(vtkPoints* points, obuffer::Grid& grid);
   bool ConvertPoints(vtkPolyData* input, const obuffer::Grid& grid, vtkOBuffer* output);
   bool ConvertSurface(vtkPolyData* input, const obuffer::Grid& grid, vtkOBuffer* output);
-  void InterpolateAttributes(vtkPolyData* input, const std::vector<obuffer::MeshSample>& samples,
-    const std::vector<std::int64_t>& triangles, const std::vector<vtkIdType>& sourceCell,
+  void InterpolateAttributes(vtkPolyData* input, const obuffer::MeshSample* samples,
+    vtkIdType numberOfSamples, const std::int64_t* triangles, const vtkIdType* sourceCell,
     vtkPointData* sampleData);
 
   int Resolution = 256;
