@@ -122,11 +122,17 @@ BulkArray<T> MakeBulkArray(std::size_t n)
   return BulkArray<T>(BulkAllocator<T>().allocate(n));
 }
 
-/// Give a VTK array of the array-of-structs layout (any vtkAOSDataArrayTemplate, whose
-/// components are set) `tuples` uninitialized tuples of bulk memory, which it then owns.
+/// Give a VTK array (its components set) `tuples` uninitialized tuples of bulk memory, which
+/// it then owns; arrays of another layout than array-of-structs (vtkAOSDataArrayTemplate:
+/// every typed array) get SetNumberOfTuples.
 template <typename Array>
 void AllocateBulkTuples(Array* array, long long tuples)
 {
+  if (array->GetArrayType() != Array::AoSDataArrayTemplate || array->GetDataTypeSize() <= 0)
+  {
+    array->SetNumberOfTuples(tuples);
+    return;
+  }
   const std::size_t values =
     static_cast<std::size_t>(tuples) * static_cast<std::size_t>(array->GetNumberOfComponents());
   const std::size_t size = static_cast<std::size_t>(array->GetDataTypeSize());

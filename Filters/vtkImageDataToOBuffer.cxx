@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkImageDataToOBuffer.h"
 
+#include "OBufferBulkAllocator.h"
 #include "OBufferGrid.h"
 #include "vtkAppendPolyData.h"
 #include "vtkCellArray.h"
@@ -157,7 +158,7 @@ struct VolumeKernels
    * missing or non-finite neighbour is the voxel itself), in world units through the inverse
    * transpose of the direction matrix; normals = -g/|g|.
    */
-  void Gradient(const std::vector<vtkIdType>& kept, const double spacing[3],
+  void Gradient(const obuffer::BulkVector<vtkIdType>& kept, const double spacing[3],
     const double inverseTranspose[9], bool rotated, float* normals, float* magnitudes) const
   {
     const vtkIdType nx = this->Dimensions[0], ny = this->Dimensions[1], nz = this->Dimensions[2];
@@ -215,7 +216,8 @@ VolumeKernels<T> MakeKernels(const void* data, int stride, int component, const 
 }
 
 /// A point-data array gathered at the kept voxels (types and components kept).
-vtkSmartPointer<vtkAbstractArray> Gather(vtkAbstractArray* in, const std::vector<vtkIdType>& ids)
+vtkSmartPointer<vtkAbstractArray> Gather(
+  vtkAbstractArray* in, const obuffer::BulkVector<vtkIdType>& ids)
 {
   const vtkIdType m = static_cast<vtkIdType>(ids.size());
   vtkSmartPointer<vtkAbstractArray> out = vtk::TakeSmartPointer(in->NewInstance());
@@ -224,7 +226,7 @@ vtkSmartPointer<vtkAbstractArray> Gather(vtkAbstractArray* in, const std::vector
   vtkDataArray* data = vtkDataArray::SafeDownCast(in);
   if (data && data->HasStandardMemoryLayout())
   {
-    out->SetNumberOfTuples(m);
+    obuffer::AllocateBulkTuples(out.Get(), m);
     const size_t bytes =
       static_cast<size_t>(in->GetDataTypeSize()) * static_cast<size_t>(in->GetNumberOfComponents());
     const char* src = static_cast<const char*>(in->GetVoidPointer(0));
@@ -670,7 +672,7 @@ bool vtkImageDataToOBuffer::ConvertVolume(
 
   // Raw access: the array's own memory when it has the standard layout, else a copy of the
   // selected component.
-  std::vector<double> copy;
+  obuffer::BulkVector<double> copy;
   int dataType = scalars->GetDataType();
   const void* data = nullptr;
   int readStride = stride;
@@ -753,7 +755,7 @@ bool vtkImageDataToOBuffer::ConvertVolume(
     start[static_cast<size_t>(r) + 1] += start[static_cast<size_t>(r)];
   }
   const vtkIdType m = start.back();
-  std::vector<vtkIdType> kept(static_cast<size_t>(m));
+  obuffer::BulkVector<vtkIdType> kept(static_cast<size_t>(m));
   vtkSMPTools::For(0, rows, [&](vtkIdType begin, vtkIdType end) {
     for (vtkIdType r = begin; r < end; ++r)
     {
@@ -857,10 +859,10 @@ bool vtkImageDataToOBuffer::ConvertVolume(
   vtkNew<vtkFloatArray> normals;
   normals->SetName(NormalsArrayName());
   normals->SetNumberOfComponents(3);
-  normals->SetNumberOfTuples(m);
+  obuffer::AllocateBulkTuples(normals.GetPointer(), m);
   vtkNew<vtkFloatArray> magnitudes;
   magnitudes->SetName(GradientMagnitudeArrayName());
-  magnitudes->SetNumberOfTuples(m);
+  obuffer::AllocateBulkTuples(magnitudes.GetPointer(), m);
   // Gradients are taken along the index axes; a rotated image's turn into world axes by the
   // inverse transpose of its direction matrix.
   const double* h = image->GetSpacing();
@@ -880,7 +882,7 @@ bool vtkImageDataToOBuffer::ConvertVolume(
   sampleData->AddArray(normals);
   sampleData->SetActiveNormals(NormalsArrayName());
   sampleData->AddArray(magnitudes);
-  std::vector<vtkIdType>().swap(kept);
+  obuffer::BulkVector<vtkIdType>().swap(kept);
   this->UpdateProgress(0.85);
   if (!builder->Finalize(output))
   {
@@ -1214,7 +1216,7 @@ bool vtkImageDataToOBuffer::BuildDepthMesh(vtkImageData* image, int source, vtkP
 
   // The mesh: only the pixels the triangles use, with the image's point arrays.
   std::vector<vtkIdType> pointOf(static_cast<size_t>(n), -1);
-  std::vector<vtkIdType> pixels;
+  obuffer::BulkVector<vtkIdType> pixels;
   for (vtkIdType& t : triangles)
   {
     vtkIdType& id = pointOf[static_cast<size_t>(t)];

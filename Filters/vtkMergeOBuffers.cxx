@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkMergeOBuffers.h"
 
+#include "OBufferBulkAllocator.h"
+
 #include "OBufferGrid.h"
 #include "vtkAlgorithm.h"
 #include "vtkCommand.h"
@@ -921,7 +923,7 @@ bool vtkMergeOBuffers::MergeAttributes(const std::vector<MergeInput>& records,
   // Source ids.
   vtkNew<vtkIntArray> sourceIds;
   sourceIds->SetName(SourceIdArrayName());
-  sourceIds->SetNumberOfTuples(total);
+  obuffer::AllocateBulkTuples(sourceIds.GetPointer(), total);
   for (const MergeInput& r : records)
   {
     int* out = total > 0 ? sourceIds->GetPointer(0) + r.FirstSample : nullptr;
@@ -1005,7 +1007,7 @@ bool vtkMergeOBuffers::MergeAttributes(const std::vector<MergeInput>& records,
         }
       }
     }
-    out->SetNumberOfTuples(total);
+    obuffer::AllocateBulkTuples(out.Get(), total);
     out->Fill(IsFloating(type) ? std::numeric_limits<double>::quiet_NaN() : 0.0);
     for (auto& e : list)
     {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkOBufferVolumeMapper.h"
 
+#include "OBufferBulkAllocator.h"
 #include "OBufferSplatRenderer.h"
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
@@ -27,6 +28,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -47,7 +49,8 @@ struct vtkOBufferVolumeMapper::Internals
   vtkDataArray* Gradient = nullptr; // scalar gradient magnitude per world unit, optional
   // Per sample: component (as the material), normal (when the input has "Normals"), and
   // from the classification colour and opacity (0: transparent).
-  std::vector<obuffer::SplatSample> Samples;
+  // Bulk memory, each record constructed by the thread that fills it.
+  obuffer::BulkArray<obuffer::SplatSample> Samples;
   bool Normals = false;
   // Per component: the scalar range of its samples; per brick and component: the range of
   // its samples (min > max when it has none).
@@ -55,7 +58,7 @@ struct vtkOBufferVolumeMapper::Internals
   // The samples that are not transparent, per brick (see obuffer::SplatInput); a brick
   // without any is transparent.
   std::vector<std::int64_t> VisibleStarts;
-  std::vector<std::uint32_t> VisibleOffsets;
+  obuffer::BulkVector<std::uint32_t> VisibleOffsets;
   vtkMTimeType ClassifiedTime = 0;
   vtkVolumeProperty* ClassifiedProperty = nullptr;
   bool ClassifiedSurface[MaximumComponents] = { false, false, false, false };
@@ -147,7 +150,7 @@ bool vtkOBufferVolumeMapper::UpdateInput()
     ? ob->GetPointData()->GetArray(this->GradientMagnitudeArrayName)
     : nullptr;
   const vtkIdType n = ob->GetNumberOfSamples();
-  in.Samples.assign(static_cast<size_t>(n), obuffer::SplatSample());
+  in.Samples = obuffer::MakeBulkArray<obuffer::SplatSample>(static_cast<size_t>(std::max<vtkIdType>(n, 1)));
   vtkDataArray* source = in.Source;
   vtkDataArray* normals = ob->GetPointData()->GetNormals();
   if (normals && normals->GetNumberOfComponents() != 3)
@@ -158,7 +161,7 @@ bool vtkOBufferVolumeMapper::UpdateInput()
   vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
     for (vtkIdType i = b; i < e; ++i)
     {
-      obuffer::SplatSample& sample = in.Samples[static_cast<size_t>(i)];
+      obuffer::SplatSample& sample = *new (&in.Samples[static_cast<size_t>(i)]) obuffer::SplatSample();
       if (source)
       {
         const double s = source->GetComponent(i, 0);
@@ -490,7 +493,7 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
     input.Levels = levels->GetPointer(0);
     input.MaximumLevel = static_cast<int>(levels->GetValueRange()[1]);
   }
-  input.Samples = in.Samples.data();
+  input.Samples = in.Samples.get();
   input.Normals = in.Normals;
   input.Materials = in.Materials;
   input.NumberOfMaterials = MaximumComponents;

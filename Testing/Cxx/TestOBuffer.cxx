@@ -2,6 +2,7 @@
 // vtkOBuffer and vtkOBufferBuilder: render form, cell lookup, copies, adoption, memory.
 #include "OBufferBulkAllocator.h"
 #include "OBufferGrid.h"
+#include "vtkBitArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
@@ -362,6 +363,11 @@ TEST(OBufferBulkAllocator, LargeBlocksStartOnAHugePageAndBelongToTheirArrays)
   ASSERT_EQ(a->GetNumberOfTuples(), tuples + 1);
   EXPECT_EQ(a->GetValue(3 * tuples - 1), static_cast<float>((3 * tuples - 1) % 1000));
   EXPECT_EQ(a->GetValue(3 * tuples + 2), -3.0f);
+
+  // Another layout (bits) is sized the usual way.
+  vtkNew<vtkBitArray> bits;
+  obuffer::AllocateBulkTuples(bits.Get(), 100);
+  EXPECT_EQ(bits->GetNumberOfTuples(), 100);
 
   // The vector leaves trivial elements as the threads will write them (no zeroing pass).
   obuffer::BulkVector<std::uint64_t> v(16, 7u);
