@@ -3,7 +3,7 @@
  * @file   OBufferBulkAllocator.h
  * @brief  Memory for the large per-sample arrays: blocks of 4 MiB and more are asked for
  *         transparent huge pages, and containers leave trivial elements uninitialized on
- *         resize so that the threads fill them (vtkSMPTools::Fill) instead of one thread.
+ *         resize so that the threads fill them (AssignInParallel) instead of one thread.
  *
  * Why: the first touch of fresh memory is what large conversions spend most on here. On the
  * VMs this project runs on a 4 KiB page fault costs about 15 us (a first touch of 150-450
@@ -13,10 +13,12 @@
  * tenth of the time. Elsewhere, or where the kernel says no, the advice is a no-op.
  *
  * Everything allocated here is released by free(), so a block may be handed to a VTK array
- * (TakeBulkArray) with VTK_DATA_ARRAY_FREE.
+ * (AllocateBulkTuples) with VTK_DATA_ARRAY_FREE.
  */
 #ifndef OBufferBulkAllocator_h
 #define OBufferBulkAllocator_h
+
+#include "vtkSMPTools.h"
 
 #include <cstddef>
 #include <cstdlib>
@@ -109,6 +111,15 @@ bool operator!=(const BulkAllocator<T>&, const BulkAllocator<U>&) noexcept
 template <typename T>
 using BulkVector = std::vector<T, BulkAllocator<T>>;
 
+/// v = n copies of value, written by the threads (std::vector::assign writes them on one).
+template <typename T>
+void AssignInParallel(BulkVector<T>& v, std::size_t n, const T& value)
+{
+  v.clear();
+  v.resize(n);
+  vtkSMPTools::Fill(v.begin(), v.end(), value);
+}
+
 struct FreeDeleter
 {
   void operator()(void* p) const noexcept { std::free(p); }
@@ -136,7 +147,7 @@ void AllocateBulkTuples(Array* array, long long tuples)
   const std::size_t values =
     static_cast<std::size_t>(tuples) * static_cast<std::size_t>(array->GetNumberOfComponents());
   const std::size_t size = static_cast<std::size_t>(array->GetDataTypeSize());
-  if (size > 0 && values > static_cast<std::size_t>(-1) / size)
+  if (values > static_cast<std::size_t>(-1) / size)
   {
     throw std::bad_alloc();
   }

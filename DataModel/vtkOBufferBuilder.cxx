@@ -489,10 +489,10 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
     vtkSmartPointer<vtkAbstractArray> out = vtk::TakeSmartPointer(a->NewInstance());
     out->SetName(a->GetName());
     out->SetNumberOfComponents(a->GetNumberOfComponents());
+    obuffer::AllocateBulkTuples(out.Get(), m);
     if (a->GetArrayType() == vtkAbstractArray::AoSDataArrayTemplate &&
       out->GetArrayType() == vtkAbstractArray::AoSDataArrayTemplate && a->GetDataTypeSize() > 0)
     {
-      obuffer::AllocateBulkTuples(out.Get(), m);
       const size_t tupleBytes = static_cast<size_t>(a->GetDataTypeSize()) *
         static_cast<size_t>(a->GetNumberOfComponents());
       if (m > 0 && tupleBytes > 0)
@@ -504,7 +504,6 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
     }
     else
     {
-      out->SetNumberOfTuples(m);
       if (!ids)
       {
         ids = vtkSmartPointer<vtkIdList>::New();
@@ -620,21 +619,15 @@ vtkPointData* vtkOBufferBuilder::GetSampleData()
 void vtkOBufferBuilder::SetNumberOfSamples(vtkIdType n)
 {
   const int d = this->Grid->Dimension;
-  this->Keys.clear();
-  this->Keys.resize(static_cast<size_t>(n));
-  vtkSMPTools::Fill(this->Keys.begin(), this->Keys.end(), obuffer::InvalidKey);
+  obuffer::AssignInParallel(this->Keys, static_cast<size_t>(n), obuffer::InvalidKey);
   this->ResizeLevels(n);
   if (this->Grid->BitsPerAxis > 0)
   {
-    this->Quantized.clear();
-    this->Quantized.resize(static_cast<size_t>(n) * d);
-    vtkSMPTools::Fill(this->Quantized.begin(), this->Quantized.end(), std::uint16_t(0));
+    obuffer::AssignInParallel(this->Quantized, static_cast<size_t>(n) * d, std::uint16_t(0));
   }
   else
   {
-    this->FloatOffsets.clear();
-    this->FloatOffsets.resize(static_cast<size_t>(n) * d);
-    vtkSMPTools::Fill(this->FloatOffsets.begin(), this->FloatOffsets.end(), 0.0f);
+    obuffer::AssignInParallel(this->FloatOffsets, static_cast<size_t>(n) * d, 0.0f);
   }
 }
 

@@ -771,7 +771,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   Sampler sampler(mesh, options);
   const std::int64_t blocks = (numberOfCells + CellBlock - 1) / CellBlock;
   std::vector<BlockOutput> blockOutput(static_cast<size_t>(blocks));
-  BulkVector<std::int64_t> cellFirst(static_cast<size_t>(numberOfCells), -1); // block-local
+  BulkVector<std::int64_t> cellFirst; // block-local
+  AssignInParallel(cellFirst, static_cast<size_t>(numberOfCells), std::int64_t(-1));
   vtkSMPTools::For(0, blocks, 1, [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b)
     {
@@ -812,9 +813,10 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   }
   stats.CellTrianglePairs = ni;
   samples.resize(static_cast<size_t>(blockStart.back()));
-  BulkVector<char> isDeferred(samples.size(), 0);
+  BulkVector<char> isDeferred;
+  AssignInParallel(isDeferred, samples.size(), char(0));
   BulkVector<std::int64_t> deferredCell; // cell of each deferred sample, by sample index
-  deferredCell.assign(samples.size(), -1);
+  AssignInParallel(deferredCell, samples.size(), std::int64_t(-1));
   vtkSMPTools::For(0, blocks, 1, [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b)
     {

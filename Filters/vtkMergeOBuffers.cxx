@@ -2,7 +2,6 @@
 #include "vtkMergeOBuffers.h"
 
 #include "OBufferBulkAllocator.h"
-
 #include "OBufferGrid.h"
 #include "vtkAlgorithm.h"
 #include "vtkCommand.h"

@@ -49,15 +49,22 @@ std::vector<Sample> RandomSamples(int n, const double lo, const double hi, unsig
   return s;
 }
 
+/// A grid of cells^3 (cells^2 in 2D) cells of edge `spacing` from the origin.
+bool SetCubeGrid(
+  vtkOBufferBuilder* builder, int cells, double spacing, int bits, int dimension = 3)
+{
+  const double origin[3] = { 0, 0, 0 };
+  const double h[3] = { spacing, spacing, spacing };
+  const int d[3] = { cells, cells, dimension == 3 ? cells : 1 };
+  return builder->SetGrid(origin, h, d, dimension, bits);
+}
+
 /// An O-buffer with a "Value" attribute equal to the insertion id.
 void Build(vtkOBuffer* out, const std::vector<Sample>& samples, int bits, int rule, int dims = 40,
   double spacing = 0.25, int dimension = 3)
 {
   vtkNew<vtkOBufferBuilder> builder;
-  const double origin[3] = { 0, 0, 0 };
-  const double h[3] = { spacing, spacing, spacing };
-  const int d[3] = { dims, dims, dimension == 3 ? dims : 1 };
-  ASSERT_TRUE(builder->SetGrid(origin, h, d, dimension, bits));
+  ASSERT_TRUE(SetCubeGrid(builder, dims, spacing, bits, dimension));
   builder->SetCellRule(rule);
   vtkNew<vtkDoubleArray> value;
   value->SetName("Value");
@@ -248,10 +255,7 @@ TEST(OBuffer, FloatOffsets)
 TEST(OBuffer, BuilderDropsOutsideAndDeletedSamples)
 {
   vtkNew<vtkOBufferBuilder> builder;
-  const double origin[3] = { 0, 0, 0 };
-  const double h[3] = { 1, 1, 1 };
-  const int d[3] = { 4, 4, 4 };
-  ASSERT_TRUE(builder->SetGrid(origin, h, d, 3, 8));
+  ASSERT_TRUE(SetCubeGrid(builder, 4, 1.0, 8));
   const double in[3] = { 1, 1, 1 };
   const double out[3] = { 10, 1, 1 };
   const double nan[3] = { NAN, 1, 1 };
@@ -274,7 +278,7 @@ TEST(OBuffer, BuilderDropsOutsideAndDeletedSamples)
   EXPECT_NEAR(x[1], 2.75, 0.5 / 256 + 1e-12);
 
   // Attributes that do not match the samples are an error, not a silent truncation.
-  ASSERT_TRUE(builder->SetGrid(origin, h, d, 3, 8));
+  ASSERT_TRUE(SetCubeGrid(builder, 4, 1.0, 8));
   builder->InsertNextSample(in);
   vtkNew<vtkFloatArray> wrong;
   wrong->SetName("wrong");
@@ -283,9 +287,11 @@ TEST(OBuffer, BuilderDropsOutsideAndDeletedSamples)
   EXPECT_FALSE(builder->Finalize(ob));
   EXPECT_EQ(ob->GetNumberOfSamples(), 0);
 
+  const double origin[3] = { 0, 0, 0 };
   const double zero[3] = { 0, 1, 1 };
+  const int d[3] = { 4, 4, 4 };
   EXPECT_FALSE(builder->SetGrid(origin, zero, d, 3, 8));
-  EXPECT_FALSE(builder->SetGrid(origin, h, d, 3, 17));
+  EXPECT_FALSE(SetCubeGrid(builder, 4, 1.0, 17));
 }
 
 // SetNumberOfSamples starts every id unset, also when it reuses the memory of samples set
@@ -294,10 +300,7 @@ TEST(OBuffer, BuilderDropsOutsideAndDeletedSamples)
 TEST(OBuffer, SetNumberOfSamplesForgetsEarlierSamples)
 {
   vtkNew<vtkOBufferBuilder> builder;
-  const double origin[3] = { 0, 0, 0 };
-  const double h[3] = { 1, 1, 1 };
-  const int d[3] = { 64, 64, 64 };
-  ASSERT_TRUE(builder->SetGrid(origin, h, d, 3, 8));
+  ASSERT_TRUE(SetCubeGrid(builder, 64, 1.0, 8));
   const vtkIdType n = 100000;
   auto position = [](vtkIdType i, double x[3]) {
     x[0] = static_cast<double>(i % 61) + 0.3;
@@ -504,11 +507,7 @@ TEST(OBuffer, MemoryFollowsSamplesNotCells)
 {
   auto bytesPerSample = [](int dims, int bits) {
     vtkNew<vtkOBufferBuilder> builder;
-    const double origin[3] = { 0, 0, 0 };
-    const double h = 1.0 / dims;
-    const double spacing[3] = { h, h, h };
-    const int d[3] = { dims, dims, dims };
-    builder->SetGrid(origin, spacing, d, 3, bits);
+    EXPECT_TRUE(SetCubeGrid(builder, dims, 1.0 / dims, bits));
     const vtkIdType n = 1000000;
     builder->SetNumberOfSamples(n);
     for (vtkIdType i = 0; i < n; ++i)
