@@ -730,9 +730,10 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       chunkStart[static_cast<size_t>(c)] + static_cast<std::int64_t>(chunkIncidences[c].size());
   }
   const std::int64_t ni = chunkStart.back();
-  BulkArray<Incidence> incidences = MakeBulkArray<Incidence>(static_cast<size_t>(std::max<std::int64_t>(ni, 1)));
+  const size_t incidenceRoom = static_cast<size_t>(std::max<std::int64_t>(ni, 1));
+  BulkArray<Incidence> incidences = MakeBulkArray<Incidence>(incidenceRoom);
   {
-    BulkArray<Incidence> scratch = MakeBulkArray<Incidence>(static_cast<size_t>(std::max<std::int64_t>(ni, 1)));
+    BulkArray<Incidence> scratch = MakeBulkArray<Incidence>(incidenceRoom);
     vtkSMPTools::For(0, chunks, 1, [&](std::int64_t c0, std::int64_t c1) {
       for (std::int64_t c = c0; c < c1; ++c)
       {

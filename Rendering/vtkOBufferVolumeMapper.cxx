@@ -150,7 +150,8 @@ bool vtkOBufferVolumeMapper::UpdateInput()
     ? ob->GetPointData()->GetArray(this->GradientMagnitudeArrayName)
     : nullptr;
   const vtkIdType n = ob->GetNumberOfSamples();
-  in.Samples = obuffer::MakeBulkArray<obuffer::SplatSample>(static_cast<size_t>(std::max<vtkIdType>(n, 1)));
+  in.Samples =
+    obuffer::MakeBulkArray<obuffer::SplatSample>(static_cast<size_t>(std::max<vtkIdType>(n, 1)));
   vtkDataArray* source = in.Source;
   vtkDataArray* normals = ob->GetPointData()->GetNormals();
   if (normals && normals->GetNumberOfComponents() != 3)
@@ -161,7 +162,8 @@ bool vtkOBufferVolumeMapper::UpdateInput()
   vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
     for (vtkIdType i = b; i < e; ++i)
     {
-      obuffer::SplatSample& sample = *new (&in.Samples[static_cast<size_t>(i)]) obuffer::SplatSample();
+      obuffer::SplatSample& sample =
+        *new (&in.Samples[static_cast<size_t>(i)]) obuffer::SplatSample();
       if (source)
       {
         const double s = source->GetComponent(i, 0);
@@ -170,8 +172,9 @@ bool vtkOBufferVolumeMapper::UpdateInput()
       for (int c = 0; normals && c < 3; ++c)
       {
         const double v = normals->GetComponent(i, c);
-        sample.Normal[c] = static_cast<std::int16_t>(std::lround(
-          std::isfinite(v) ? std::max(-1.0, std::min(1.0, v)) * obuffer::SplatSample::NormalScale : 0.0));
+        const double unit = std::isfinite(v) ? std::max(-1.0, std::min(1.0, v)) : 0.0;
+        sample.Normal[c] =
+          static_cast<std::int16_t>(std::lround(unit * obuffer::SplatSample::NormalScale));
       }
     }
   });
