@@ -373,8 +373,20 @@ public:
   /// A strip's rows and what of them is still open: pixels not yet opaque, in all and per
   /// tile of TileSize x TileSize pixels (rows counted from the strip's first), so that a brick
   /// whose rectangle is opaque already is not visited (early termination by region).
+  /// Samples of one brick in visibility order, about to be warped together (Warp).
+  struct WarpBatch
+  {
+    static constexpr int Capacity = 64;
+    int Count = 0;
+    std::int64_t Sample[Capacity];
+    Float4 RowClip[Capacity]; ///< clip coordinates of the sample's row's first grid point
+    Float4 Clip[Capacity];    ///< the sample's, from Warp
+    Float4 Screen[Capacity];  ///< and on the screen (Project)
+  };
+
   struct StripState
   {
+    WarpBatch Batch;
     int Y0 = 0, Y1 = 0, TilesPerRow = 0;
     std::int64_t Open = 0;
     std::vector<int> TileOpen;
@@ -514,6 +526,25 @@ public:
     // strip's edge or whose rectangle is partly opaque already.
     const bool straddles = fb.YMin < y0 || fb.YMax >= y1;
     std::int64_t warped = 0, splatted = 0;
+    // Samples are warped a batch at a time (Warp), then splatted in the same order; returns
+    // true when the strip is opaque.
+    WarpBatch& batch = strip.Batch;
+    batch.Count = 0;
+    auto flush = [&]() {
+      this->Warp(fb, batch);
+      const int n = batch.Count;
+      batch.Count = 0;
+      for (int j = 0; j < n; ++j)
+      {
+        ++warped;
+        splatted += this->Splat(batch.Sample[j], batch.Clip[j], batch.Screen[j], y0, y1, strip);
+        if (this->Opt.EarlyTermination && strip.Open <= 0)
+        {
+          return true;
+        }
+      }
+      return false;
+    };
     for (int zi = 0; zi < nz; ++zi)
     {
       const int z = order[2][zi];
@@ -558,10 +589,14 @@ public:
           continue;
         }
         auto splat = [&](std::int64_t k) {
-          const int result = this->Splat(sample(k), fb, rowClipFloat, z, y, y0, y1, strip);
-          warped += result >= Warped;
-          splatted += result == Splatted;
-          return this->Opt.EarlyTermination && strip.Open <= 0;
+          const std::int64_t i = sample(k);
+          if (!(this->In.Samples[i].Opacity > 0.0f))
+          {
+            return false;
+          }
+          batch.Sample[batch.Count] = i;
+          batch.RowClip[batch.Count] = rowClipFloat;
+          return ++batch.Count == WarpBatch::Capacity && flush();
         };
         bool done = false;
         if (ascending)
@@ -612,6 +647,12 @@ public:
           stats.SamplesSplatted += splatted;
           return;
         }
+      }
+      // A slab's samples are splatted before the next slab's rows are tested against the
+      // strip's opaque tiles.
+      if (batch.Count > 0 && flush())
+      {
+        break;
       }
     }
     stats.SamplesWarped += warped;
@@ -666,44 +707,42 @@ public:
       this->DiskRadius(inv), GaussianRadius(this->SigmaPerCell * this->CellPixels * inv));
   }
 
-  /// What Splat did with a sample.
-  enum SplatResult
+  /// Warp a batch of samples of brick `fb` to clip coordinates. The samples are independent,
+  /// so the loads, table lookups and sums of one overlap those of the next.
+  void Warp(const FrameBrick& fb, WarpBatch& batch) const
   {
-    Transparent = 0, ///< not warped
-    Warped = 1,      ///< warped, but nothing to draw in this strip
-    Splatted = 2
-  };
-
-  /// Warp one sample and composite its footprint into rows [y0, y1).
-  int Splat(std::int64_t i, const FrameBrick& fb, const Float4& rowOrigin, int z, int y, int y0,
-    int y1, StripState& strip) const
-  {
-    const SplatSample& record = this->In.Samples[i];
-    const float alpha = record.Opacity;
-    if (!(alpha > 0.0f))
-    {
-      return Transparent;
-    }
     const Grid& g = this->In.BaseGrid;
     const int d = g.Dimension;
-    const int x = this->In.LocalIndex[i] & static_cast<int>(g.BrickEdge() - 1);
-    Float4 c;
+    const int mask = static_cast<int>(g.BrickEdge() - 1);
+    const int shift = g.BrickShift();
     if (this->Opt.LookupTableWarping && g.BitsPerAxis > 0)
     {
-      // start + x xincr + y yincr + z zincr + table[u] + table[v] + table[w]
-      c = rowOrigin + this->StepX * static_cast<float>(x);
-      const auto& tables = this->Table[this->In.Levels ? this->In.Levels[i] : 0];
-      for (int a = 0; a < d; ++a)
+      for (int j = 0; j < batch.Count; ++j)
       {
-        const std::uint32_t q = this->In.Offsets8 ? this->In.Offsets8[d * i + a]
-                                                  : this->In.Offsets16[d * i + a];
-        c += tables[a][q];
+        // start + x xincr + y yincr + z zincr + table[u] + table[v] + table[w]
+        const std::int64_t i = batch.Sample[j];
+        const int x = this->In.LocalIndex[i] & mask;
+        Float4 c = batch.RowClip[j] + this->StepX * static_cast<float>(x);
+        const auto& tables = this->Table[this->In.Levels ? this->In.Levels[i] : 0];
+        for (int a = 0; a < d; ++a)
+        {
+          const std::uint32_t q = this->In.Offsets8 ? this->In.Offsets8[d * i + a]
+                                                    : this->In.Offsets16[d * i + a];
+          c += tables[a][q];
+        }
+        batch.Clip[j] = c;
+        batch.Screen[j] = this->Project(c);
       }
+      return;
     }
-    else
+    // The full transform: decode the world position, multiply by the matrix.
+    const double* m = this->Cam.WorldToClip;
+    for (int j = 0; j < batch.Count; ++j)
     {
-      // The full transform: decode the world position, multiply by the matrix.
-      const std::int64_t local[3] = { x, y, d == 3 ? z : 0 };
+      const std::int64_t i = batch.Sample[j];
+      const int index = this->In.LocalIndex[i];
+      const std::int64_t local[3] = { index & mask, (index >> shift) & mask,
+        d == 3 ? index >> (2 * shift) : 0 };
       double world[3];
       for (int a = 0; a < 3; ++a)
       {
@@ -723,21 +762,41 @@ public:
         }
         world[a] = g.Origin[a] + (static_cast<double>(fb.Corner[a] + local[a]) + o) * g.Spacing[a];
       }
-      const double* m = this->Cam.WorldToClip;
+      Float4 c;
       for (int r = 0; r < 4; ++r)
       {
         c[r] = static_cast<float>(
           m[4 * r] * world[0] + m[4 * r + 1] * world[1] + m[4 * r + 2] * world[2] + m[4 * r + 3]);
       }
+      batch.Clip[j] = c;
+      batch.Screen[j] = this->Project(c);
     }
-    if (!(c[3] > 1e-12f) || c[2] < -c[3] || c[2] > c[3])
+  }
+
+  /// Pixel coordinates, window depth and 1/w of clip coordinates c; 1/w = -1 where c is
+  /// behind the eye, before the near plane or beyond the far plane.
+  Float4 Project(const Float4& c) const
+  {
+    const bool inside = c[3] > 1e-12f && c[2] >= -c[3] && c[2] <= c[3];
+    const float inv = 1.0f / (inside ? c[3] : 1.0f);
+    return Float4{ (c[0] * inv + 1.0f) * this->HalfWidth - 0.5f,
+      (c[1] * inv + 1.0f) * this->HalfHeight - 0.5f, (c[2] * inv + 1.0f) * 0.5f,
+      inside ? inv : -1.0f };
+  }
+
+  /// Composite the footprint of sample i, warped to clip coordinates c and the screen
+  /// (Project), into rows [y0, y1); returns whether anything was drawn.
+  bool Splat(std::int64_t i, const Float4& c, const Float4& screen, int y0, int y1,
+    StripState& strip) const
+  {
+    const SplatSample& record = this->In.Samples[i];
+    const float alpha = record.Opacity;
+    const float inv = screen[3];
+    if (!(inv > 0.0f))
     {
-      return Warped; // behind the eye, before the near plane or beyond the far plane
+      return false; // behind the eye, before the near plane or beyond the far plane
     }
-    const float inv = 1.0f / c[3];
-    const float sx = (c[0] * inv + 1.0f) * this->HalfWidth - 0.5f;
-    const float sy = (c[1] * inv + 1.0f) * this->HalfHeight - 0.5f;
-    const float depth = (c[2] * inv + 1.0f) * 0.5f;
+    const float sx = screen[0], sy = screen[1], depth = screen[2];
     const int m = record.Material;
     const SplatMaterial& mat = this->In.Materials[m];
     float radius, inverseSigma2 = 1.0f, normalization = 1.0f;
@@ -769,7 +828,7 @@ public:
     const int px1 = std::min(this->Cam.Width - 1, FloorToInt(sx + radius));
     if (py0 > py1 || px0 > px1)
     {
-      return Warped;
+      return false;
     }
     // A small disk over pixels that are all opaque or behind the opaque geometry already (most
     // samples of an opaque surface, several of which fall on each pixel) adds nothing: leave
@@ -777,7 +836,7 @@ public:
     if (mat.Surface && (px1 - px0 + 1) * (py1 - py0 + 1) <= 16 &&
       !this->AnyOpen(px0, px1, py0, py1, depth))
     {
-      return Warped;
+      return false;
     }
     const float scale = 1.0f / SplatSample::NormalScale;
     const float normal[3] = { record.Normal[0] * scale, record.Normal[1] * scale,
@@ -855,7 +914,7 @@ public:
       this->CompositeGaussian(
         sx, sy, inverseSigma2, normalization, px0, px1, py0, py1, depth, alpha, colour(), strip);
     }
-    return Splatted;
+    return true;
   }
 
   /// Whether a pixel of the rectangle can still take colour at this depth.
