@@ -496,6 +496,18 @@ public:
     auto sample = [&](std::int64_t position) -> std::int64_t {
       return Listed ? first + this->In.VisibleOffsets[position] : position;
     };
+    // The walk below visits the brick's records slab by slab, forwards or backwards, which
+    // the hardware prefetcher does not follow: ask for all of them now (a brick's records are
+    // a few kilobytes).
+    if (begin < end)
+    {
+      const char* lo = reinterpret_cast<const char*>(this->In.Samples + sample(begin));
+      const char* hi = reinterpret_cast<const char*>(this->In.Samples + sample(end - 1) + 1);
+      for (const char* line = lo; line < hi; line += 64)
+      {
+        __builtin_prefetch(line);
+      }
+    }
     // Row table of the brick: samples are sorted by local index, x fastest.
     rowStart.assign(static_cast<size_t>(rows + 1), 0);
     for (std::int64_t k = begin; k < end; ++k)
