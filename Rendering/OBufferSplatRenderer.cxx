@@ -216,6 +216,7 @@ public:
       // Cleared by the strips (RenderStrip); a depth is only read where a material is set.
       this->LayerDepth.reset(new float[pixels]);
       this->LayerMaterial.reset(new std::uint8_t[pixels]);
+      this->PixelOpaque.reset(new std::uint8_t[pixels]);
     }
     for (int a = 0; a < 3; ++a)
     {
@@ -390,8 +391,16 @@ public:
     int Y0 = 0, Y1 = 0, TilesPerRow = 0;
     std::int64_t Open = 0;
     std::vector<int> TileOpen;
+    /// One byte per pixel of the image, set once the pixel is opaque (with surfaces only):
+    /// the test of a small disk (AnyOpen) reads this, not the 16-byte pixels.
+    std::uint8_t* PixelOpaque = nullptr;
+    int Width = 0;
     void Opaque(int px, int py)
     {
+      if (this->PixelOpaque)
+      {
+        this->PixelOpaque[static_cast<std::int64_t>(py) * this->Width + px] = 1;
+      }
       --this->Open;
       --this->TileOpen[static_cast<size_t>(((py - this->Y0) / TileSize) * this->TilesPerRow + px / TileSize)];
     }
@@ -428,8 +437,11 @@ public:
     if (this->LayerMaterial)
     {
       std::fill(this->LayerMaterial.get() + p0, this->LayerMaterial.get() + p1, std::uint8_t(0));
+      std::fill(this->PixelOpaque.get() + p0, this->PixelOpaque.get() + p1, std::uint8_t(0));
     }
     StripState strip;
+    strip.PixelOpaque = this->PixelOpaque.get();
+    strip.Width = width;
     strip.Y0 = y0;
     strip.Y1 = y1;
     strip.Open = static_cast<std::int64_t>(y1 - y0) * width;
@@ -929,18 +941,19 @@ public:
     return true;
   }
 
-  /// Whether a pixel of the rectangle can still take colour at this depth.
+  /// Whether a pixel of the rectangle can still take colour at this depth (with early
+  /// termination; without it, pixels are not marked opaque and this is true).
   bool AnyOpen(int px0, int px1, int py0, int py1, float depth) const
   {
     const int width = this->Cam.Width;
     for (int py = py0; py <= py1; ++py)
     {
       const std::int64_t first = static_cast<std::int64_t>(py) * width;
-      const float* pixel = this->Image + 4 * first;
+      const std::uint8_t* opaque = this->PixelOpaque.get() + first;
       const float* z = this->Cam.Depth ? this->Cam.Depth + first : nullptr;
       for (int px = px0; px <= px1; ++px)
       {
-        if (pixel[4 * px + 3] < this->Threshold && !(z && depth >= z[px]))
+        if (!opaque[px] && !(z && depth >= z[px]))
         {
           return true;
         }
@@ -1104,6 +1117,7 @@ private:
   // Per pixel, the last surface composited (CompositeDisk); strips own disjoint rows.
   std::unique_ptr<float[]> LayerDepth;
   std::unique_ptr<std::uint8_t[]> LayerMaterial;
+  std::unique_ptr<std::uint8_t[]> PixelOpaque; // see StripState
   double LayerScale = 0.0; // clip w (or z) per cell along the view
   static constexpr int ShadeSteps = 1024;
   std::vector<std::array<double, ShadeSteps + 1>> SpecularTable; // [material][n.l step]
