@@ -479,23 +479,26 @@ public:
   {
     // A brick whose samples are all visible is walked directly, not through its list.
     const std::int64_t b = fb.Index;
-    if (this->Opt.SkipInvisibleBricks && this->In.VisibleStarts &&
-      this->In.VisibleStarts[b + 1] - this->In.VisibleStarts[b] <
-        this->In.BrickStarts[b + 1] - this->In.BrickStarts[b])
+    const bool allVisible = this->In.VisibleStarts &&
+      this->In.VisibleStarts[b + 1] - this->In.VisibleStarts[b] ==
+        this->In.BrickStarts[b + 1] - this->In.BrickStarts[b];
+    if (this->Opt.SkipInvisibleBricks && this->In.VisibleStarts && !allVisible)
     {
-      this->RenderBrickSamples<true>(fb, y0, y1, rowStart, strip, stats);
+      this->RenderBrickSamples<true>(fb, y0, y1, rowStart, strip, stats, false);
     }
     else
     {
-      this->RenderBrickSamples<false>(fb, y0, y1, rowStart, strip, stats);
+      this->RenderBrickSamples<false>(fb, y0, y1, rowStart, strip, stats, !allVisible);
     }
   }
 
   /// The samples of a brick in visibility order: all of them, or (Listed) only those the
-  /// transfer functions leave visible, through the brick's list of visible samples.
+  /// transfer functions leave visible, through the brick's list of visible samples;
+  /// `transparent`: whether some of the samples walked may be transparent (and are passed).
   template <bool Listed>
   void RenderBrickSamples(const FrameBrick& fb, int y0, int y1,
-    std::vector<std::int64_t>& rowStart, StripState& strip, SplatStatistics& stats) const
+    std::vector<std::int64_t>& rowStart, StripState& strip, SplatStatistics& stats,
+    bool transparent) const
   {
     const Grid& g = this->In.BaseGrid;
     const int edge = static_cast<int>(g.BrickEdge());
@@ -614,7 +617,7 @@ public:
         }
         auto splat = [&](std::int64_t k) {
           const std::int64_t i = sample(k);
-          if (!(this->In.Samples[i].Opacity > 0.0f))
+          if (transparent && !(this->In.Samples[i].Opacity > 0.0f))
           {
             return false;
           }
