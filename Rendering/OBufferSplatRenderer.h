@@ -14,7 +14,8 @@
  *   full per-sample transform (decode the position, multiply by the 4x4 matrix) is the switch
  *   for comparison. The row origin is computed in double, the per-sample sum in float (four
  *   lanes of one SSE register), which loses nothing on screen however far the grid is from the
- *   world origin.
+ *   world origin. Samples are warped and projected 64 at a time (their loads and divisions
+ *   overlap) and then splatted one by one in the same order, so the order is unchanged.
  * - Reconstruction: a footprint sized from the grid spacing and the projection (perspective:
  *   spacing x focal scale / w), Gaussian and normalized for volume samples, a disk for surface
  *   samples; "over" compositing front to back, premultiplied. A translucent surface adds its
