@@ -1140,15 +1140,6 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
   SplatStatistics stats;
   Renderer renderer(input, camera, options, rgba);
   renderer.PrepareBricks(stats);
-  int* drawn = stats.DrawnExtent;
-  for (const FrameBrick& fb : renderer.Bricks)
-  {
-    // (A brick's rectangle holds every pixel its footprints reach: the strips rely on it.)
-    drawn[0] = drawn[0] > drawn[1] ? fb.XMin : std::min(drawn[0], fb.XMin);
-    drawn[1] = std::max(drawn[1], fb.XMax);
-    drawn[2] = drawn[2] > drawn[3] ? fb.YMin : std::min(drawn[2], fb.YMin);
-    drawn[3] = std::max(drawn[3], fb.YMax);
-  }
   // Horizontal strips of the image, two per thread, each compositing every brick that touches
   // it in the same front-to-back order (so the image does not depend on where strips end). A
   // brick touching two strips is warped by both, so few strips are best; their bounds are put

@@ -129,9 +129,6 @@ struct SplatStatistics
   std::int64_t RowsSkipped = 0; ///< brick rows outside the strip or behind opaque pixels
   std::int64_t SamplesWarped = 0;
   std::int64_t SamplesSplatted = 0;
-  /// xmin, xmax, ymin, ymax of the pixels that may have been drawn: the image is cleared
-  /// outside (none drawn when xmin > xmax), so a caller need only pass this part on.
-  int DrawnExtent[4] = { 0, -1, 0, -1 };
 };
 
 /**

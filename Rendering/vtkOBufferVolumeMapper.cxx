@@ -532,28 +532,18 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   this->LastSamplesSplatted = stats.SamplesSplatted;
 
   // Premultiplied 16-bit RGBA over whatever is drawn, in front of it (the depth test was done
-  // per sample against the depth buffer); only the rectangle the splats can have reached.
-  const int* drawn = stats.DrawnExtent;
-  if (drawn[0] > drawn[1] || drawn[2] > drawn[3])
-  {
-    return;
-  }
-  int part[2] = { drawn[1] - drawn[0] + 1, drawn[3] - drawn[2] + 1 };
-  int origin[2] = { drawn[0], drawn[2] };
-  in.Display.resize(static_cast<size_t>(4) * part[0] * part[1]);
-  vtkSMPTools::For(0, part[1], [&](int r0, int r1) {
-    for (int r = r0; r < r1; ++r)
+  // per sample against the depth buffer).
+  in.Display.resize(in.Image.size());
+  vtkSMPTools::For(0, static_cast<vtkIdType>(in.Image.size()), [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType i = b; i < e; ++i)
     {
-      const float* from = in.Image.data() + 4 * (static_cast<size_t>(r + drawn[2]) * width + drawn[0]);
-      unsigned short* to = in.Display.data() + static_cast<size_t>(4) * r * part[0];
-      for (int k = 0; k < 4 * part[0]; ++k)
-      {
-        to[k] = static_cast<unsigned short>(std::max(0.0f, std::min(1.0f, from[k])) * 65535.0f + 0.5f);
-      }
+      in.Display[static_cast<size_t>(i)] = static_cast<unsigned short>(
+        std::max(0.0f, std::min(1.0f, in.Image[static_cast<size_t>(i)])) * 65535.0f + 0.5f);
     }
   });
   int size[2] = { width, height };
-  in.Helper->RenderTexture(volume, renderer, part, size, part, origin, 0.001f, in.Display.data());
+  int origin[2] = { 0, 0 };
+  in.Helper->RenderTexture(volume, renderer, size, size, size, origin, 0.001f, in.Display.data());
 }
 
 void vtkOBufferVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
