@@ -371,9 +371,6 @@ public:
     return std::max(this->Opt.VolumeFootprint * 1.2, this->Opt.SurfaceFootprint);
   }
 
-  /// A strip's rows and what of them is still open: pixels not yet opaque, in all and per
-  /// tile of TileSize x TileSize pixels (rows counted from the strip's first), so that a brick
-  /// whose rectangle is opaque already is not visited (early termination by region).
   /// Samples of one brick in visibility order, about to be warped together (Warp).
   struct WarpBatch
   {
@@ -385,6 +382,9 @@ public:
     Float4 Screen[Capacity];  ///< and on the screen (Project)
   };
 
+  /// A strip's rows and what of them is still open: pixels not yet opaque, in all and per
+  /// tile of TileSize x TileSize pixels (rows counted from the strip's first), so that a brick
+  /// whose rectangle is opaque already is not visited (early termination by region).
   struct StripState
   {
     WarpBatch Batch;
@@ -494,7 +494,8 @@ public:
 
   /// The samples of a brick in visibility order: all of them, or (Listed) only those the
   /// transfer functions leave visible, through the brick's list of visible samples;
-  /// `transparent`: whether some of the samples walked may be transparent (and are passed).
+  /// `transparent`: whether some of the samples walked may be transparent (each is then
+  /// tested and left out).
   template <bool Listed>
   void RenderBrickSamples(const FrameBrick& fb, int y0, int y1,
     std::vector<std::int64_t>& rowStart, StripState& strip, SplatStatistics& stats,
