@@ -616,7 +616,8 @@ public:
           ++stats.RowsSkipped;
           continue;
         }
-        auto splat = [&](std::int64_t k) {
+        // Adds the k-th entry to the batch; true when a full batch made the strip opaque.
+        auto enqueue = [&](std::int64_t k) {
           const std::int64_t i = sample(k);
           if (transparent && !(this->In.Samples[i].Opacity > 0.0f))
           {
@@ -631,14 +632,14 @@ public:
         {
           for (std::int64_t k = r0; k < r1 && !done; ++k)
           {
-            done = splat(k);
+            done = enqueue(k);
           }
         }
         else if (descending)
         {
           for (std::int64_t k = r1 - 1; k >= r0 && !done; --k)
           {
-            done = splat(k);
+            done = enqueue(k);
           }
         }
         else
@@ -666,7 +667,7 @@ public:
             {
               k = ex - column(left) <= column(right) - ex ? left-- : right++;
             }
-            done = splat(k);
+            done = enqueue(k);
           }
         }
         if (done)

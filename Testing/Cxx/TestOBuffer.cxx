@@ -372,7 +372,7 @@ TEST(OBufferBulkAllocator, LargeBlocksStartOnAHugePageAndBelongToTheirArrays)
   obuffer::AllocateBulkTuples(bits.Get(), 100);
   EXPECT_EQ(bits->GetNumberOfTuples(), 100);
 
-  // The vector leaves trivial elements as the threads will write them (no zeroing pass).
+  // The vector keeps its values when it grows into a huge-page block.
   obuffer::BulkVector<std::uint64_t> v(16, 7u);
   v.resize(obuffer::BulkBytes / sizeof(std::uint64_t));
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(v.data()) % obuffer::HugePageBytes, 0u);
