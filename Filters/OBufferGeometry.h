@@ -4,10 +4,9 @@
  * @brief  Small exact geometry kernels of the mesh conversion, in grid coordinates.
  *
  * Written by hand because they run a few million times per conversion and VTK has no
- * equivalent that is both exact and cheap enough: a triangle-box overlap test (separating axes,
- * Akenine-Moller 2001), clipping a triangle to a box with half-open faces (so that a surface
- * lying exactly on a face between two cells belongs to one of them, as grid points do in
- * OBufferGrid.h), closest points with barycentric coordinates (Ericson, Real-Time Collision
+ * equivalent that is both exact and cheap enough: clipping a triangle to a box, and splitting a
+ * polygon by a grid plane, with half-open faces (so that a surface lying exactly on a face
+ * between two cells belongs to one of them, as grid points do in OBufferGrid.h), closest points with barycentric coordinates (Ericson, Real-Time Collision
  * Detection, 5.1.5), and a closed-form eigen-decomposition of symmetric 3x3 matrices (vtkMath's
  * Jacobi iteration is exact too but ten times slower, which shows at a million cells).
  */
@@ -98,75 +97,21 @@ struct Box
   }
 };
 
-/**
- * Separating-axis overlap test of one triangle against many closed boxes of the same size
- * (Akenine-Moller, "Fast 3D triangle-box overlap testing", 2001): the 13 axes and the
- * triangle's extent along them are computed once, each box then costs 13 dot products with its
- * centre.
- */
-class TriangleBoxTester
-{
-public:
-  TriangleBoxTester(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& half)
-  {
-    const Vec3 e[3] = { b - a, c - b, a - c };
-    int k = 0;
-    for (int j = 0; j < 3; ++j) // box face normals
-    {
-      Vec3 axis = Vec3::Zero();
-      axis[j] = 1.0;
-      this->Add(k++, axis, a, b, c, half);
-    }
-    for (int i = 0; i < 3; ++i) // unit_j x e_i
-    {
-      for (int j = 0; j < 3; ++j)
-      {
-        Vec3 axis = Vec3::Zero();
-        axis[(j + 1) % 3] = -e[i][(j + 2) % 3];
-        axis[(j + 2) % 3] = e[i][(j + 1) % 3];
-        this->Add(k++, axis, a, b, c, half);
-      }
-    }
-    this->Add(k++, Cross(e[0], e[1]), a, b, c, half); // the triangle's plane
-  }
-  bool Overlaps(const Vec3& center) const
-  {
-    for (int k = 0; k < 13; ++k)
-    {
-      const double t = Dot(this->Axis[k], center);
-      if (this->Min[k] - t > this->Radius[k] || this->Max[k] - t < -this->Radius[k])
-      {
-        return false;
-      }
-    }
-    return true;
-  }
-
-private:
-  void Add(int k, const Vec3& axis, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& half)
-  {
-    this->Axis[k] = axis;
-    const double pa = Dot(axis, a), pb = Dot(axis, b), pc = Dot(axis, c);
-    this->Min[k] = std::min({ pa, pb, pc });
-    this->Max[k] = std::max({ pa, pb, pc });
-    this->Radius[k] = half[0] * std::fabs(axis[0]) + half[1] * std::fabs(axis[1]) +
-      half[2] * std::fabs(axis[2]);
-  }
-  Vec3 Axis[13];
-  double Min[13], Max[13], Radius[13];
-};
-
-/// Does the closed box overlap the triangle? (One-off form of TriangleBoxTester.)
-inline bool TriangleBoxOverlap(const Box& box, const Vec3& a, const Vec3& b, const Vec3& c)
-{
-  return TriangleBoxTester(a, b, c, (box.Hi - box.Lo) * 0.5).Overlaps(box.Center());
-}
-
 /// A convex polygon: a triangle clipped by six planes has at most 9 vertices.
 struct Polygon
 {
-  Vec3 V[12];
+  static constexpr int Capacity = 12;
+  Vec3 V[Capacity];
   int N = 0;
+  /// Rounding can make a clipped polygon very slightly non-convex, so that a later plane
+  /// crosses it more than twice; vertices beyond the capacity are dropped, not written past it.
+  void Push(const Vec3& p)
+  {
+    if (this->N < Capacity)
+    {
+      this->V[this->N++] = p;
+    }
+  }
 };
 
 /**
@@ -210,14 +155,14 @@ inline void ClipPolygon(const Box& box, const Polygon& polygon, Polygon& out)
         const bool qin = inside(q);
         if (pin)
         {
-          dst.V[dst.N++] = p;
+          dst.Push(p);
         }
         if (pin != qin)
         {
           const double t = (bound - p[axis]) / (q[axis] - p[axis]);
           Vec3 x = p + (q - p) * t;
           x[axis] = bound; // exact on the face
-          dst.V[dst.N++] = x;
+          dst.Push(x);
         }
       }
       in = &dst;
@@ -252,21 +197,47 @@ inline void ClipTriangle(const Box& box, const Vec3& a, const Vec3& b, const Vec
   ClipPolygon(box, triangle, out);
 }
 
-/// Twice-area vector (unnormalized normal) and area-weighted centroid of a convex polygon.
-inline void PolygonMoments(const Polygon& p, Vec3& areaVector, Vec3& centroidTimesArea, double& area)
+/**
+ * Split a convex polygon by the plane x[axis] = bound into the part below it (x < bound, or
+ * x <= bound when `ClosedBelow`: the grid's far faces) and the rest, by the same half-open rule
+ * as ClipPolygon, so cutting a polygon slab by slab gives each box the part clipping gives it.
+ */
+template <bool ClosedBelow>
+inline void SplitPolygon(const Polygon& in, int axis, double bound, Polygon& below, Polygon& above)
 {
-  areaVector = Vec3::Zero();
+  below.N = 0;
+  above.N = 0;
+  auto isBelow = [&](const Vec3& p) { return ClosedBelow ? p[axis] <= bound : p[axis] < bound; };
+  for (int i = 0; i < in.N; ++i)
+  {
+    const Vec3& p = in.V[i];
+    const Vec3& q = in.V[i + 1 == in.N ? 0 : i + 1];
+    const bool pb = isBelow(p);
+    const bool qb = isBelow(q);
+    (pb ? below : above).Push(p);
+    if (pb != qb)
+    {
+      const double t = (bound - p[axis]) / (q[axis] - p[axis]);
+      Vec3 x = p + (q - p) * t;
+      x[axis] = bound; // exact on the face
+      below.Push(x);
+      above.Push(x);
+    }
+  }
+}
+
+/**
+ * Area and area-weighted centroid of a convex polygon in the plane of unit normal `normal`,
+ * its vertices ordered counterclockwise about it (as clipping leaves a triangle's): the signed
+ * areas of the fan need no square roots.
+ */
+inline void PolygonMoments(const Polygon& p, const Vec3& normal, Vec3& centroidTimesArea, double& area)
+{
   centroidTimesArea = Vec3::Zero();
   area = 0.0;
-  if (p.N < 3)
-  {
-    return;
-  }
   for (int i = 1; i + 1 < p.N; ++i)
   {
-    const Vec3 cr = Cross(p.V[i] - p.V[0], p.V[i + 1] - p.V[0]);
-    const double ai = 0.5 * Norm(cr);
-    areaVector += cr * 0.5;
+    const double ai = 0.5 * Dot(Cross(p.V[i] - p.V[0], p.V[i + 1] - p.V[0]), normal);
     centroidTimesArea += (p.V[0] + p.V[i] + p.V[i + 1]) * (ai / 3.0);
     area += ai;
   }

@@ -19,15 +19,15 @@ namespace
 {
 using namespace geometry;
 
-/// A (cell, triangle) incidence.
+/// A triangle's part of a cell, found when the mesh is cut into cells: its area and centroid
+/// are all a cell's representative needs of it in most cells, so the polygon itself is cut
+/// again only where it is needed.
 struct Incidence
 {
   std::uint64_t Key;
   std::uint64_t Triangle;
-  bool operator<(const Incidence& o) const
-  {
-    return this->Key < o.Key || (this->Key == o.Key && this->Triangle < o.Triangle);
-  }
+  float Area;
+  float Centroid[3]; // relative to the cell's grid point: float keeps 1e-8 grid units here
 };
 
 /// Cells are processed in blocks of a fixed size, so the output order is thread-independent.
@@ -70,13 +70,16 @@ Box CellBox(const Grid& g, const std::int64_t ijk[3])
   return b;
 }
 
-/// One triangle's part of a cell (or subcell): the clipped polygon and its measures.
+/// One triangle's part of a cell (or subcell): its measures, and the clipped polygon.
 struct Piece
 {
   std::int64_t Triangle;
-  Polygon Poly;
   double Area;
   Vec3 Centroid; // of the clipped polygon
+  // The polygon of a base cell's piece is clipped on first use (Sampler::PolygonOf); a
+  // subcell's piece is made from its polygon.
+  mutable Polygon Poly;
+  mutable bool Clipped;
 };
 
 /// What a block of cells produces: its samples in cell order, and which of them are flat
@@ -105,38 +108,44 @@ public:
     std::vector<const Piece*> Sheet[2];
   };
 
+  /// The pieces of a base cell, from its incidences (polygons not clipped yet).
+  static void CellPieces(const std::int64_t ijk[3], const Incidence* begin,
+    const Incidence* end, std::vector<Piece>& pieces)
+  {
+    pieces.resize(static_cast<size_t>(end - begin));
+    for (const Incidence* it = begin; it != end; ++it)
+    {
+      Piece& piece = pieces[static_cast<size_t>(it - begin)];
+      piece.Triangle = static_cast<std::int64_t>(it->Triangle);
+      piece.Area = it->Area;
+      for (int a = 0; a < 3; ++a)
+      {
+        piece.Centroid[a] = static_cast<double>(ijk[a]) + it->Centroid[a];
+      }
+      piece.Clipped = false;
+    }
+  }
+
+  /// The polygon of a piece of the patch in `box`.
+  const Polygon& PolygonOf(const Piece& piece, const Box& box) const
+  {
+    if (!piece.Clipped)
+    {
+      ClipTriangle(box, this->M.Corner(piece.Triangle, 0), this->M.Corner(piece.Triangle, 1),
+        this->M.Corner(piece.Triangle, 2), piece.Poly);
+      piece.Clipped = true;
+    }
+    return piece.Poly;
+  }
+
   /// Samples of one base cell, appended to `out`.
   void ProcessCell(const std::int64_t ijk[3], const Incidence* begin,
     const Incidence* end, Scratch& scratch, BlockOutput& out) const
   {
     const Box box = CellBox(this->G, ijk);
     std::vector<Piece>& pieces = scratch.Pieces;
-    pieces.resize(static_cast<size_t>(end - begin));
-    size_t count = 0;
-    for (const Incidence* it = begin; it != end; ++it)
-    {
-      const std::int64_t t = static_cast<std::int64_t>(it->Triangle);
-      if (!(this->M.Area[t] > 0.0))
-      {
-        continue; // zero-area triangles carry no surface
-      }
-      Piece& piece = pieces[count];
-      piece.Triangle = t;
-      ClipTriangle(box, this->M.Corner(t, 0), this->M.Corner(t, 1), this->M.Corner(t, 2),
-        piece.Poly);
-      Vec3 areaVector, centroidArea;
-      PolygonMoments(piece.Poly, areaVector, centroidArea, piece.Area);
-      if (!(piece.Area > 1e-14))
-      {
-        continue; // the triangle only touches the cell
-      }
-      piece.Centroid = centroidArea * (1.0 / piece.Area);
-      ++count;
-    }
-    if (count == 0)
-    {
-      return;
-    }
+    CellPieces(ijk, begin, end, pieces);
+    const size_t count = pieces.size();
     ++out.Stats.MarkedCells;
 
     // Sheets: the orientation of the largest piece, and everything facing away from it.
@@ -293,11 +302,16 @@ public:
       double bary[3];
       Vec3 q = ClosestPointOnTriangle(x, this->M.Corner(p->Triangle, 0),
         this->M.Corner(p->Triangle, 1), this->M.Corner(p->Triangle, 2), bary);
+      double d2 = Dot(q - x, q - x);
+      if (!(d2 < bestD2))
+      {
+        continue; // the piece is no nearer than its whole triangle
+      }
       if (!box.ContainsClosed(q, 1e-12))
       {
-        q = ClosestPointOnPolygon(x, p->Poly);
+        q = ClosestPointOnPolygon(x, this->PolygonOf(*p, box));
+        d2 = Dot(q - x, q - x);
       }
-      const double d2 = Dot(q - x, q - x);
       if (d2 < bestD2)
       {
         bestD2 = d2;
@@ -402,7 +416,7 @@ public:
     double error = 0.0;
     for (size_t i = 0; this->O.Mode != 0 && i < pieces.size(); ++i)
     {
-      const Polygon& poly = pieces[i]->Poly;
+      const Polygon& poly = this->PolygonOf(*pieces[i], box);
       for (int v = 0; v < poly.N; ++v)
       {
         error = std::max(error, std::fabs(Dot(normal, poly.V[v] - onSurface)));
@@ -435,9 +449,10 @@ public:
       {
         Piece q;
         q.Triangle = p->Triangle;
-        ClipPolygon(sub, p->Poly, q.Poly);
-        Vec3 areaVector, centroidArea;
-        PolygonMoments(q.Poly, areaVector, centroidArea, q.Area);
+        q.Clipped = true;
+        ClipPolygon(sub, this->PolygonOf(*p, box), q.Poly);
+        Vec3 centroidArea;
+        PolygonMoments(q.Poly, this->M.Normal[p->Triangle], centroidArea, q.Area);
         if (q.Area > 1e-14)
         {
           q.Centroid = centroidArea * (1.0 / q.Area);
@@ -461,8 +476,22 @@ public:
    * halfway points), the one nearest the centroid outside the disks of the neighbours'
    * samples, the radius shrinking until one qualifies.
    */
+  /// Buffers of the Poisson pass, reused from cell to cell (one per range of samples).
+  struct PoissonScratch
+  {
+    struct Candidate
+    {
+      Vec3 X;
+      std::int64_t Triangle;
+      double Clearance;
+    };
+    std::vector<Piece> Pieces;
+    std::vector<const Piece*> Sheet;
+    std::vector<Candidate> Candidates;
+  };
+
   void PlaceFlatSample(const std::int64_t ijk[3], const Incidence* begin, const Incidence* end,
-    const std::vector<Vec3>& neighbours, MeshSample& sample) const
+    const std::vector<Vec3>& neighbours, PoissonScratch& scratch, MeshSample& sample) const
   {
     const Vec3 current(static_cast<double>(ijk[0]) + sample.Offset[0],
       static_cast<double>(ijk[1]) + sample.Offset[1], static_cast<double>(ijk[2]) + sample.Offset[2]);
@@ -478,73 +507,60 @@ public:
     {
       return; // the centroid already keeps its distance
     }
-    // Rebuild the patch (only for the cells that need it) and its candidates.
+    // The patch (its sheet) and its candidates, only for the cells that need them.
     const Box box = CellBox(this->G, ijk);
-    std::vector<Piece> pieces;
-    for (const Incidence* it = begin; it != end; ++it)
+    CellPieces(ijk, begin, end, scratch.Pieces);
+    scratch.Sheet.clear();
+    for (const Piece& p : scratch.Pieces)
     {
-      const std::int64_t t = static_cast<std::int64_t>(it->Triangle);
-      Piece p;
-      p.Triangle = t;
-      if (!(this->M.Area[t] > 0.0) ||
-        Dot(this->M.Normal[t], this->M.Normal[sample.Triangle]) < SheetCosine)
+      if (Dot(this->M.Normal[p.Triangle], this->M.Normal[sample.Triangle]) >= SheetCosine)
       {
-        continue;
-      }
-      ClipTriangle(box, this->M.Corner(t, 0), this->M.Corner(t, 1), this->M.Corner(t, 2), p.Poly);
-      Vec3 areaVector, centroidArea;
-      PolygonMoments(p.Poly, areaVector, centroidArea, p.Area);
-      if (p.Area > 1e-14)
-      {
-        p.Centroid = centroidArea * (1.0 / p.Area);
-        pieces.push_back(p);
+        scratch.Sheet.push_back(&p);
       }
     }
-    if (pieces.empty())
+    auto& candidates = scratch.Candidates;
+    candidates.clear();
+    candidates.push_back({ current, sample.Triangle, 0.0 });
+    for (const Piece* p : scratch.Sheet)
+    {
+      const Polygon& poly = this->PolygonOf(*p, box);
+      for (int v = 0; v < poly.N; ++v)
+      {
+        candidates.push_back({ (poly.V[v] + current) * 0.5, p->Triangle, 0.0 });
+        candidates.push_back({ poly.V[v], p->Triangle, 0.0 });
+      }
+    }
+    // The radius shrinks until a candidate keeps it: the first radius of the sequence not above
+    // the widest clearance. Then the candidate nearest the centroid among those keeping it.
+    double widest = 0.0;
+    for (auto& c : candidates)
+    {
+      c.Clearance = clearance(c.X);
+      widest = std::max(widest, c.Clearance);
+    }
+    double r = PoissonStart;
+    while (r >= PoissonSmallest && widest < r)
+    {
+      r *= PoissonShrink;
+    }
+    if (r < PoissonSmallest)
     {
       return;
     }
-    std::vector<const Piece*> pointers;
-    for (const Piece& p : pieces)
+    const PoissonScratch::Candidate* best = nullptr;
+    double bestD2 = std::numeric_limits<double>::max();
+    for (const auto& c : candidates)
     {
-      pointers.push_back(&p);
-    }
-    struct Candidate
-    {
-      Vec3 X;
-      std::int64_t Triangle;
-    };
-    std::vector<Candidate> candidates;
-    candidates.push_back({ current, sample.Triangle });
-    for (const Piece& p : pieces)
-    {
-      for (int v = 0; v < p.Poly.N; ++v)
+      const double d2 = Dot(c.X - current, c.X - current);
+      if (d2 < bestD2 && c.Clearance >= r)
       {
-        candidates.push_back({ (p.Poly.V[v] + current) * 0.5, p.Triangle });
-        candidates.push_back({ p.Poly.V[v], p.Triangle });
+        bestD2 = d2;
+        best = &c;
       }
     }
-    for (double r = PoissonStart; r >= PoissonSmallest; r *= PoissonShrink)
-    {
-      const Candidate* best = nullptr;
-      double bestD2 = std::numeric_limits<double>::max();
-      for (const Candidate& c : candidates)
-      {
-        const double d2 = Dot(c.X - current, c.X - current);
-        if (d2 < bestD2 && clearance(c.X) >= r)
-        {
-          bestD2 = d2;
-          best = &c;
-        }
-      }
-      if (best)
-      {
-        // The halfway points lie on the patch only if it is convex; snap them back on it.
-        const Vec3 normal(sample.Normal[0], sample.Normal[1], sample.Normal[2]);
-        this->Finish(ijk, box, 0, pointers, best->X, normal, sample);
-        return;
-      }
-    }
+    // The halfway points lie on the patch only if it is convex; snap them back on it.
+    const Vec3 normal(sample.Normal[0], sample.Normal[1], sample.Normal[2]);
+    this->Finish(ijk, box, 0, scratch.Sheet, best->X, normal, sample);
   }
 
   std::uint64_t CellKey(const std::int64_t ijk[3]) const { return this->G.SortKey(ijk); }
@@ -555,82 +571,129 @@ private:
   const Grid& G;
 };
 
-/// Cells a triangle overlaps, column by column along its dominant axis.
-void EnumerateTriangle(const Mesh& mesh, std::int64_t t, std::vector<Incidence>& out)
+/**
+ * The cells a triangle passes through, with its part of each: the triangle is cut into slabs
+ * along x, each slab's piece along y, and each of those along z, so that a triangle costs the
+ * pieces it makes, not its bounding box; a cell is marked where its part has positive area.
+ * Written by hand: VTK clips by implicit functions one plane at a time, not into grid cells.
+ */
+class TriangleCutter
 {
-  const Grid& g = *mesh.G;
-  const Vec3 v[3] = { mesh.Corner(t, 0), mesh.Corner(t, 1), mesh.Corner(t, 2) };
-  std::int64_t lo[3], hi[3];
-  auto cellOf = [&](double u, int a) {
-    const double c = std::floor(u + 0.5);
-    return static_cast<std::int64_t>(
-      std::max(0.0, std::min(static_cast<double>(g.Dimensions[a] - 1), c)));
-  };
-  for (int a = 0; a < 3; ++a)
+public:
+  TriangleCutter(const Mesh& mesh, std::vector<Incidence>& out)
+    : M(mesh)
+    , G(*mesh.G)
+    , Out(out)
   {
-    const double mn = std::min({ v[0][a], v[1][a], v[2][a] });
-    const double mx = std::max({ v[0][a], v[1][a], v[2][a] });
-    if (mx < -0.5 || mn > static_cast<double>(g.Dimensions[a]) - 0.5)
-    {
-      return; // outside the grid (the far faces are inside: the last cells keep them)
-    }
-    lo[a] = cellOf(mn, a);
-    hi[a] = cellOf(mx, a);
   }
-  const TriangleBoxTester tester(v[0], v[1], v[2], Vec3(0.5, 0.5, 0.5));
-  auto emit = [&](const std::int64_t ijk[3]) {
-    const Vec3 center(static_cast<double>(ijk[0]), static_cast<double>(ijk[1]),
-      static_cast<double>(ijk[2]));
-    if (tester.Overlaps(center))
-    {
-      out.push_back({ g.SortKey(ijk), static_cast<std::uint64_t>(t) });
-    }
-  };
-  const std::int64_t volume = (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1);
-  const Vec3& n = mesh.Normal[t];
-  if (volume <= 27 || !(Norm(n) > 0))
+
+  void Cut(std::int64_t t)
   {
-    std::int64_t ijk[3];
-    for (ijk[2] = lo[2]; ijk[2] <= hi[2]; ++ijk[2])
+    this->T = t;
+    Polygon triangle;
+    for (int k = 0; k < 3; ++k)
     {
-      for (ijk[1] = lo[1]; ijk[1] <= hi[1]; ++ijk[1])
-      {
-        for (ijk[0] = lo[0]; ijk[0] <= hi[0]; ++ijk[0])
-        {
-          emit(ijk);
-        }
-      }
+      triangle.Push(this->M.Corner(t, k));
     }
-    return;
+    this->Slabs(triangle, 0);
   }
-  const int w = std::fabs(n[0]) >= std::fabs(n[1]) && std::fabs(n[0]) >= std::fabs(n[2])
-    ? 0
-    : (std::fabs(n[1]) >= std::fabs(n[2]) ? 1 : 2);
-  const int u = (w + 1) % 3, s = (w + 2) % 3;
-  const double d = Dot(n, v[0]);
-  std::int64_t ijk[3];
-  for (ijk[u] = lo[u]; ijk[u] <= hi[u]; ++ijk[u])
+
+private:
+  /// Cut `poly` into the slabs of `axis`, each piece on to the next axis or out as a cell's.
+  void Slabs(const Polygon& poly, int axis)
   {
-    for (ijk[s] = lo[s]; ijk[s] <= hi[s]; ++ijk[s])
+    double mn = poly.V[0][axis], mx = mn;
+    for (int v = 1; v < poly.N; ++v)
     {
-      double wmin = std::numeric_limits<double>::max(), wmax = -wmin;
-      for (int corner = 0; corner < 4; ++corner)
+      mn = std::min(mn, poly.V[v][axis]);
+      mx = std::max(mx, poly.V[v][axis]);
+    }
+    const std::int64_t last = this->G.Dimensions[axis] - 1;
+    if (mx < -0.5 || mn > static_cast<double>(last) + 0.5)
+    {
+      return; // outside the grid (its far faces are inside: the last cells keep them)
+    }
+    // The slabs of mn and mx (x + 1/2 may round up to the next integer: corrected).
+    std::int64_t lo = static_cast<std::int64_t>(std::floor(mn + 0.5));
+    lo -= static_cast<double>(lo) - 0.5 > mn ? 1 : 0;
+    std::int64_t hi = static_cast<std::int64_t>(std::floor(mx + 0.5));
+    hi -= static_cast<double>(hi) - 0.5 > mx ? 1 : 0;
+    lo = std::max<std::int64_t>(0, std::min(last, lo)); // mn may lie on the far face
+    hi = std::min(last, hi);
+    // All of the polygon lies below hi + 1/2 unless hi was clamped to the grid.
+    const bool clamped = static_cast<double>(hi) + 0.5 <= mx;
+    if (lo == hi && mn >= -0.5 && !clamped)
+    {
+      this->Piece(poly, axis, lo); // within one slab: no cut
+      return;
+    }
+    Polygon below, buffers[2];
+    const Polygon* rest = &poly;
+    int next = 0;
+    if (mn < -0.5)
+    {
+      SplitPolygon<false>(*rest, axis, -0.5, below, buffers[next]);
+      rest = &buffers[next];
+      next = 1 - next;
+    }
+    for (std::int64_t i = lo; i <= hi && rest->N >= 3; ++i)
+    {
+      if (i == hi && !clamped)
       {
-        const double cu = static_cast<double>(ijk[u]) + ((corner & 1) ? 0.5 : -0.5);
-        const double cs = static_cast<double>(ijk[s]) + ((corner & 2) ? 0.5 : -0.5);
-        const double cw = (d - n[u] * cu - n[s] * cs) / n[w];
-        wmin = std::min(wmin, cw);
-        wmax = std::max(wmax, cw);
+        this->Piece(*rest, axis, i);
+        return;
       }
-      const std::int64_t w0 = std::max(lo[w], cellOf(wmin, w));
-      const std::int64_t w1 = std::min(hi[w], cellOf(wmax, w));
-      for (ijk[w] = w0; ijk[w] <= w1; ++ijk[w])
+      const double bound = static_cast<double>(i) + 0.5;
+      if (i == last)
       {
-        emit(ijk);
+        SplitPolygon<true>(*rest, axis, bound, below, buffers[next]);
       }
+      else
+      {
+        SplitPolygon<false>(*rest, axis, bound, below, buffers[next]);
+      }
+      if (below.N >= 3)
+      {
+        this->Piece(below, axis, i);
+      }
+      rest = &buffers[next];
+      next = 1 - next;
     }
   }
-}
+
+  void Piece(const Polygon& poly, int axis, std::int64_t i)
+  {
+    this->IJK[axis] = i;
+    if (axis < 2)
+    {
+      this->Slabs(poly, axis + 1);
+      return;
+    }
+    Vec3 centroidArea;
+    double area;
+    PolygonMoments(poly, this->M.Normal[this->T], centroidArea, area);
+    if (!(area > 1e-14))
+    {
+      return; // the triangle only touches the cell
+    }
+    Incidence incidence;
+    incidence.Key = this->G.SortKey(this->IJK);
+    incidence.Triangle = static_cast<std::uint64_t>(this->T);
+    incidence.Area = static_cast<float>(area);
+    for (int a = 0; a < 3; ++a)
+    {
+      incidence.Centroid[a] =
+        static_cast<float>(centroidArea[a] / area - static_cast<double>(this->IJK[a]));
+    }
+    this->Out.push_back(incidence);
+  }
+
+  const Mesh& M;
+  const Grid& G;
+  std::vector<Incidence>& Out;
+  std::int64_t T = 0;
+  std::int64_t IJK[3] = { 0, 0, 0 };
+};
 
 void GridPointOfKey(const Grid& g, std::uint64_t key, std::int64_t ijk[3])
 {
@@ -708,17 +771,23 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   constexpr std::int64_t TriangleChunk = 8192;
   const std::int64_t chunks = (nt + TriangleChunk - 1) / TriangleChunk;
   std::vector<std::vector<Incidence>> chunkIncidences(static_cast<size_t>(chunks));
+  for (std::vector<Incidence>& v : chunkIncidences)
+  {
+    // Reserved here, not by the threads: glibc unmaps a thread's arena when it empties, so
+    // memory reserved there is faulted in afresh on every run.
+    v.reserve(static_cast<size_t>(8 * TriangleChunk));
+  }
   vtkSMPTools::For(0, chunks, 1, [&](std::int64_t c0, std::int64_t c1) {
     for (std::int64_t c = c0; c < c1; ++c)
     {
       std::vector<Incidence>& out = chunkIncidences[static_cast<size_t>(c)];
-      out.reserve(static_cast<size_t>(8 * TriangleChunk));
+      TriangleCutter cutter(mesh, out);
       const std::int64_t end = std::min(nt, (c + 1) * TriangleChunk);
       for (std::int64_t t = c * TriangleChunk; t < end; ++t)
       {
         if (mesh.Area[static_cast<size_t>(t)] > 0.0)
         {
-          EnumerateTriangle(mesh, t, out);
+          cutter.Cut(t);
         }
       }
     }
@@ -858,6 +927,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   vtkSMPTools::For(0, static_cast<std::int64_t>(samples.size()),
     [&](std::int64_t begin, std::int64_t end) {
       std::vector<Vec3> neighbours;
+      Sampler::PoissonScratch scratch;
       for (std::int64_t i = begin; i < end; ++i)
       {
         const std::int64_t c = deferredCell[static_cast<size_t>(i)];
@@ -906,7 +976,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
         }
         const Incidence* cb = incidences.get() + cellStart[static_cast<size_t>(c)];
         const Incidence* ce = incidences.get() + cellStart[static_cast<size_t>(c + 1)];
-        sampler.PlaceFlatSample(ijk, cb, ce, neighbours, sample);
+        sampler.PlaceFlatSample(ijk, cb, ce, neighbours, scratch, sample);
       }
     });
 

@@ -7,10 +7,11 @@
  * Everything runs in grid coordinates (one unit = one cell; grid point i at i, its cell is
  * [i - 1/2, i + 1/2) on each axis, as in OBufferGrid.h).
  *
- * 1. Mark cells: every triangle is tested against the cells its bounding box touches, column
- *    by column along its dominant axis (so a large triangle costs its area, not its box's
- *    volume), with an exact triangle-box test; a cell is marked when the triangle clipped to it
- *    has positive area.
+ * 1. Mark cells: every triangle is cut into its parts in the cells it passes through, slab by
+ *    slab along x, y and z (so a large triangle costs its parts, not its bounding box); a cell
+ *    is marked when a triangle's part of it has positive area, and each (cell, triangle)
+ *    incidence keeps that part's area and centroid, which is all most cells need of it (the
+ *    polygon is clipped again only where a cell needs it).
  * 2. One representative per marked cell:
  *    - the cell's triangles are split into sheets by orientation (a thin slab puts two
  *      opposite surfaces in one cell); uniform mode keeps the sheet with the most area;
