@@ -12,23 +12,31 @@
  * transparent huge pages, the default of Debian's kernels) the same 64 MiB is touched in a
  * tenth of the time. Elsewhere, or where the kernel says no, the advice is a no-op.
  *
- * Everything allocated here is released by free(), so a block may be handed to a VTK array
- * (AllocateBulkTuples) with VTK_DATA_ARRAY_FREE.
+ * Warm memory is cheaper still: the large blocks this library's containers free are kept
+ * (BulkBlockCache, bounded) and handed to the next conversion, whose first touch then costs
+ * nothing. glibc does not do that for us: blocks above its mmap threshold are unmapped on free,
+ * and a thread's arena is unmapped when it empties.
+ *
+ * Everything allocated here may be released by free() too, so a block may be handed to a VTK
+ * array (AllocateBulkTuples) with VTK_DATA_ARRAY_FREE (it is then not kept for reuse).
  */
 #ifndef OBufferBulkAllocator_h
 #define OBufferBulkAllocator_h
 
 #include "vtkSMPTools.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <utility>
 #include <vector>
 
 #if defined(__linux__)
 #include <sys/mman.h>
+#include <unistd.h>
 #endif
 
 namespace obuffer
@@ -37,14 +45,110 @@ namespace obuffer
 constexpr std::size_t BulkBytes = std::size_t(4) << 20;
 constexpr std::size_t HugePageBytes = std::size_t(2) << 20;
 
-/// `bytes` of uninitialized memory, released with free(); throws std::bad_alloc.
+/// The size a large block really has: a whole number of huge pages.
+inline std::size_t BulkBlockBytes(std::size_t bytes)
+{
+  return (bytes + HugePageBytes - 1) / HugePageBytes * HugePageBytes;
+}
+
+/**
+ * Large blocks freed by ReleaseBulk, kept for reuse, process-wide and thread-safe. A request
+ * takes the smallest kept block that holds it and is at most twice its size; at most
+ * Capacity() bytes are kept (1/16 of the physical memory, at most 2 GiB), beyond which blocks
+ * are freed. Never destroyed, so that containers released at exit still find it.
+ */
+class BulkBlockCache
+{
+public:
+  static BulkBlockCache& Instance()
+  {
+    static BulkBlockCache* cache = new BulkBlockCache;
+    return *cache;
+  }
+
+  /// A kept block of at least `bytes` (a BulkBlockBytes size), or nullptr.
+  void* Take(std::size_t bytes)
+  {
+    const std::lock_guard<std::mutex> lock(this->Mutex);
+    size_t best = this->Blocks.size();
+    for (size_t i = 0; i < this->Blocks.size(); ++i)
+    {
+      const std::size_t size = this->Blocks[i].second;
+      if (size >= bytes && size / 2 <= bytes &&
+        (best == this->Blocks.size() || size < this->Blocks[best].second))
+      {
+        best = i;
+      }
+    }
+    if (best == this->Blocks.size())
+    {
+      return nullptr;
+    }
+    void* p = this->Blocks[best].first;
+    this->Kept -= this->Blocks[best].second;
+    this->Blocks[best] = this->Blocks.back();
+    this->Blocks.pop_back();
+    return p;
+  }
+
+  /// Keep a block of `bytes` (its BulkBlockBytes size) if there is room; false if not.
+  bool Keep(void* p, std::size_t bytes)
+  {
+    const std::lock_guard<std::mutex> lock(this->Mutex);
+    if (this->Kept + bytes > this->Capacity())
+    {
+      return false;
+    }
+    this->Blocks.emplace_back(p, bytes);
+    this->Kept += bytes;
+    return true;
+  }
+
+  std::size_t KeptBytes()
+  {
+    const std::lock_guard<std::mutex> lock(this->Mutex);
+    return this->Kept;
+  }
+
+  std::size_t Capacity() const { return this->Limit; }
+
+private:
+  BulkBlockCache()
+  {
+    std::size_t physical = std::size_t(1) << 34; // 16 GiB where the system does not say
+#if defined(__linux__)
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    if (pages > 0 && page > 0)
+    {
+      physical = static_cast<std::size_t>(pages) * static_cast<std::size_t>(page);
+    }
+#endif
+    this->Limit = std::min(physical / 16, std::size_t(2) << 30);
+  }
+
+  std::mutex Mutex;
+  std::vector<std::pair<void*, std::size_t>> Blocks;
+  std::size_t Kept = 0;
+  std::size_t Limit = 0;
+};
+
+/// `bytes` of uninitialized memory, released with ReleaseBulk (or free()); throws
+/// std::bad_alloc.
 inline void* AllocateBulk(std::size_t bytes)
 {
   void* p = nullptr;
   if (bytes >= BulkBytes)
   {
-    const std::size_t rounded = (bytes + HugePageBytes - 1) / HugePageBytes * HugePageBytes;
-    if (rounded < bytes || posix_memalign(&p, HugePageBytes, rounded) != 0)
+    const std::size_t rounded = BulkBlockBytes(bytes);
+    if (rounded < bytes)
+    {
+      throw std::bad_alloc();
+    }
+    if ((p = BulkBlockCache::Instance().Take(rounded)) != nullptr)
+    {
+      return p;
+    }
+    if (posix_memalign(&p, HugePageBytes, rounded) != 0)
     {
       throw std::bad_alloc();
     }
@@ -59,6 +163,16 @@ inline void* AllocateBulk(std::size_t bytes)
     throw std::bad_alloc();
   }
   return p;
+}
+
+/// Release a block of `bytes` from AllocateBulk: large ones are kept for reuse if there is room.
+inline void ReleaseBulk(void* p, std::size_t bytes) noexcept
+{
+  if (p && bytes >= BulkBytes && BulkBlockCache::Instance().Keep(p, BulkBlockBytes(bytes)))
+  {
+    return;
+  }
+  std::free(p);
 }
 
 /// A std::allocator over AllocateBulk whose value-less construction default-initializes
@@ -84,7 +198,7 @@ struct BulkAllocator : std::allocator<T>
     }
     return static_cast<T*>(AllocateBulk(n * sizeof(T)));
   }
-  void deallocate(T* p, std::size_t) noexcept { std::free(p); }
+  void deallocate(T* p, std::size_t n) noexcept { ReleaseBulk(p, n * sizeof(T)); }
   template <typename U>
   void construct(U* p) noexcept(noexcept(::new (static_cast<void*>(p)) U))
   {
@@ -120,17 +234,19 @@ void AssignInParallel(BulkVector<T>& v, std::size_t n, const T& value)
   vtkSMPTools::Fill(v.begin(), v.end(), value);
 }
 
-struct FreeDeleter
+/// Releases a block of `Bytes` (ReleaseBulk).
+struct BulkDeleter
 {
-  void operator()(void* p) const noexcept { std::free(p); }
+  std::size_t Bytes = 0;
+  void operator()(void* p) const noexcept { ReleaseBulk(p, this->Bytes); }
 };
 /// An uninitialized array of a trivial type.
 template <typename T>
-using BulkArray = std::unique_ptr<T[], FreeDeleter>;
+using BulkArray = std::unique_ptr<T[], BulkDeleter>;
 template <typename T>
 BulkArray<T> MakeBulkArray(std::size_t n)
 {
-  return BulkArray<T>(BulkAllocator<T>().allocate(n));
+  return BulkArray<T>(BulkAllocator<T>().allocate(n), BulkDeleter{ n * sizeof(T) });
 }
 
 /// Give a VTK array (its components set) `tuples` uninitialized tuples of bulk memory, which

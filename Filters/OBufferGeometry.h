@@ -205,25 +205,38 @@ inline void ClipTriangle(const Box& box, const Vec3& a, const Vec3& b, const Vec
 template <bool ClosedBelow>
 inline void SplitPolygon(const Polygon& in, int axis, double bound, Polygon& below, Polygon& above)
 {
-  below.N = 0;
-  above.N = 0;
-  auto isBelow = [&](const Vec3& p) { return ClosedBelow ? p[axis] <= bound : p[axis] < bound; };
+  bool isBelow[Polygon::Capacity];
   for (int i = 0; i < in.N; ++i)
   {
+    isBelow[i] = ClosedBelow ? in.V[i][axis] <= bound : in.V[i][axis] < bound;
+  }
+  // Counters in registers, not through the polygons (which may alias for the compiler).
+  int nb = 0, na = 0;
+  constexpr int room = Polygon::Capacity - 1; // a vertex and a crossing per step
+  for (int i = 0; i < in.N && nb < room && na < room; ++i)
+  {
+    const int j = i + 1 == in.N ? 0 : i + 1;
     const Vec3& p = in.V[i];
-    const Vec3& q = in.V[i + 1 == in.N ? 0 : i + 1];
-    const bool pb = isBelow(p);
-    const bool qb = isBelow(q);
-    (pb ? below : above).Push(p);
-    if (pb != qb)
+    if (isBelow[i])
     {
+      below.V[nb++] = p;
+    }
+    else
+    {
+      above.V[na++] = p;
+    }
+    if (isBelow[i] != isBelow[j])
+    {
+      const Vec3& q = in.V[j];
       const double t = (bound - p[axis]) / (q[axis] - p[axis]);
       Vec3 x = p + (q - p) * t;
       x[axis] = bound; // exact on the face
-      below.Push(x);
-      above.Push(x);
+      below.V[nb++] = x;
+      above.V[na++] = x;
     }
   }
+  below.N = nb;
+  above.N = na;
 }
 
 /**

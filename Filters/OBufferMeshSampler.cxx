@@ -580,7 +580,7 @@ private:
 class TriangleCutter
 {
 public:
-  TriangleCutter(const Mesh& mesh, std::vector<Incidence>& out)
+  TriangleCutter(const Mesh& mesh, BulkVector<Incidence>& out)
     : M(mesh)
     , G(*mesh.G)
     , Out(out)
@@ -690,7 +690,7 @@ private:
 
   const Mesh& M;
   const Grid& G;
-  std::vector<Incidence>& Out;
+  BulkVector<Incidence>& Out;
   std::int64_t T = 0;
   std::int64_t IJK[3] = { 0, 0, 0 };
 };
@@ -768,10 +768,11 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   // 1. Mark cells: (cell, triangle) incidences, in fixed chunks of triangles (so the order
   // does not depend on the threads), gathered, then sorted by cell with a stable radix sort
   // (triangles stay in increasing order within a cell).
-  constexpr std::int64_t TriangleChunk = 8192;
+  // 16384 triangles reserve 4 MiB of incidences: a bulk block, reused from run to run.
+  constexpr std::int64_t TriangleChunk = 16384;
   const std::int64_t chunks = (nt + TriangleChunk - 1) / TriangleChunk;
-  std::vector<std::vector<Incidence>> chunkIncidences(static_cast<size_t>(chunks));
-  for (std::vector<Incidence>& v : chunkIncidences)
+  std::vector<BulkVector<Incidence>> chunkIncidences(static_cast<size_t>(chunks));
+  for (BulkVector<Incidence>& v : chunkIncidences)
   {
     // Reserved here, not by the threads: glibc unmaps a thread's arena when it empties, so
     // memory reserved there is faulted in afresh on every run.
@@ -780,7 +781,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   vtkSMPTools::For(0, chunks, 1, [&](std::int64_t c0, std::int64_t c1) {
     for (std::int64_t c = c0; c < c1; ++c)
     {
-      std::vector<Incidence>& out = chunkIncidences[static_cast<size_t>(c)];
+      BulkVector<Incidence>& out = chunkIncidences[static_cast<size_t>(c)];
       TriangleCutter cutter(mesh, out);
       const std::int64_t end = std::min(nt, (c + 1) * TriangleChunk);
       for (std::int64_t t = c * TriangleChunk; t < end; ++t)
@@ -806,9 +807,9 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
     vtkSMPTools::For(0, chunks, 1, [&](std::int64_t c0, std::int64_t c1) {
       for (std::int64_t c = c0; c < c1; ++c)
       {
-        std::vector<Incidence>& v = chunkIncidences[static_cast<size_t>(c)];
+        BulkVector<Incidence>& v = chunkIncidences[static_cast<size_t>(c)];
         std::copy(v.begin(), v.end(), scratch.get() + chunkStart[static_cast<size_t>(c)]);
-        std::vector<Incidence>().swap(v);
+        BulkVector<Incidence>().swap(v);
       }
     });
     const int keyBits =
@@ -841,13 +842,16 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   Sampler sampler(mesh, options);
   const std::int64_t blocks = (numberOfCells + CellBlock - 1) / CellBlock;
   std::vector<BlockOutput> blockOutput(static_cast<size_t>(blocks));
+  for (BlockOutput& out : blockOutput)
+  {
+    out.Samples.reserve(static_cast<size_t>(CellBlock + CellBlock / 4)); // here, as above
+  }
   BulkVector<std::int64_t> cellFirst; // block-local
   AssignInParallel(cellFirst, static_cast<size_t>(numberOfCells), std::int64_t(-1));
   vtkSMPTools::For(0, blocks, 1, [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b)
     {
       BlockOutput& out = blockOutput[static_cast<size_t>(b)];
-      out.Samples.reserve(static_cast<size_t>(CellBlock + CellBlock / 4));
       Sampler::Scratch scratch;
       const std::int64_t c1 = std::min(numberOfCells, (b + 1) * CellBlock);
       for (std::int64_t c = b * CellBlock; c < c1; ++c)

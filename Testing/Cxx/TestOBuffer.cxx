@@ -21,6 +21,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -332,6 +333,41 @@ TEST(OBuffer, SetNumberOfSamplesForgetsEarlierSamples)
     EXPECT_NEAR(p[1] - std::floor(p[1]), 0.8, 0.5 / 256 + 1e-12);
     EXPECT_NEAR(p[2] - std::floor(p[2]), 0.1, 0.5 / 256 + 1e-12);
   }
+}
+
+TEST(OBufferBulkAllocator, FreedLargeBlocksAreReusedWithinTheCacheBound)
+{
+  obuffer::BulkBlockCache& cache = obuffer::BulkBlockCache::Instance();
+  const std::size_t before = cache.KeptBytes();
+  const std::size_t bytes = (std::size_t(70) << 20) + 123; // a size no other test frees
+  const std::size_t n = bytes / sizeof(double);
+  const double* first = nullptr;
+  {
+    obuffer::BulkVector<double> v(n);
+    std::fill(v.begin(), v.end(), 1.0);
+    first = v.data();
+  }
+  EXPECT_EQ(cache.KeptBytes(), before + obuffer::BulkBlockBytes(n * sizeof(double)));
+  {
+    // A slightly smaller request takes the same block back (its pages are there already).
+    obuffer::BulkVector<double> w(n - 1000);
+    EXPECT_EQ(w.data(), first);
+    EXPECT_EQ(cache.KeptBytes(), before);
+  }
+  {
+    // One of less than half its size does not: a small array would hold a large block.
+    obuffer::BulkVector<double> small(n / 3);
+    EXPECT_NE(small.data(), first);
+  }
+  // Small blocks are freed, not kept; nothing is kept beyond the bound.
+  const std::size_t kept = cache.KeptBytes();
+  obuffer::ReleaseBulk(obuffer::AllocateBulk(1000), 1000);
+  EXPECT_EQ(cache.KeptBytes(), kept);
+  void* p = std::malloc(64);
+  EXPECT_FALSE(cache.Keep(p, cache.Capacity() + 1));
+  std::free(p);
+  EXPECT_EQ(cache.KeptBytes(), kept);
+  EXPECT_LE(cache.KeptBytes(), cache.Capacity());
 }
 
 TEST(OBufferBulkAllocator, LargeBlocksStartOnAHugePageAndBelongToTheirArrays)
