@@ -26,8 +26,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <set>
+#include <tuple>
 
 namespace
 {
@@ -190,6 +194,79 @@ TEST(MeshToOBuffer, ObliquePlane)
     EXPECT_LT(e.CoverageMax, Diagonal) << "a hole at " << bits << " bits";
     EXPECT_LE(e.CoverageMean, 0.45) << bits << " bits";
   }
+}
+
+// A plane far larger than the grid (explicit bounds): exactly the cells it crosses inside the
+// grid get a sample, each one, as an independent test of the cells' corners against the plane
+// says; nothing outside the grid.
+TEST(MeshToOBuffer, SurfaceLargerThanTheGridIsCutToIt)
+{
+  vtkNew<vtkPlaneSource> plane;
+  plane->SetOrigin(-6, -6, 0);
+  plane->SetPoint1(6, -6, 0);
+  plane->SetPoint2(-6, 6, 0);
+  plane->SetResolution(7, 5); // triangles far larger than a cell, crossing every grid face
+  auto mesh = Triangulate(plane);
+  vtkNew<vtkTransform> t;
+  t->Translate(0.0123, -0.0071, 0.0037);
+  t->RotateX(31.0);
+  t->RotateY(-17.0);
+  t->RotateZ(7.0);
+  mesh = Transformed(mesh, t);
+  double normal[3] = { 0, 0, 1 }, point[3] = { 0, 0, 0 };
+  t->TransformNormal(normal, normal);
+  t->TransformPoint(point, point);
+  const double d = vtkMath::Dot(normal, point);
+
+  vtkNew<vtkPolyDataToOBuffer> filter;
+  filter->SetInputData(mesh);
+  filter->SetBounds(-1, 1, -1, 1, -1, 1);
+  filter->SetSpacing(0.1, 0.1, 0.1);
+  filter->SetBitsPerAxis(8);
+  filter->Update();
+  vtkOBuffer* ob = filter->GetOutput();
+  const int* dims = ob->GetDimensions();
+  const double* origin = ob->GetOrigin();
+  const double h = ob->GetSpacing()[0];
+  ASSERT_GE(dims[0], 20);
+
+  std::set<std::tuple<int, int, int>> expected, got;
+  for (int k = 0; k < dims[2]; ++k)
+  {
+    for (int j = 0; j < dims[1]; ++j)
+    {
+      for (int i = 0; i < dims[0]; ++i)
+      {
+        double lo = std::numeric_limits<double>::max(), hi = -lo;
+        for (int c = 0; c < 8; ++c)
+        {
+          const double x[3] = { origin[0] + (i + ((c & 1) ? 0.5 : -0.5)) * h,
+            origin[1] + (j + ((c & 2) ? 0.5 : -0.5)) * h,
+            origin[2] + (k + ((c & 4) ? 0.5 : -0.5)) * h };
+          const double s = vtkMath::Dot(normal, x) - d;
+          lo = std::min(lo, s);
+          hi = std::max(hi, s);
+        }
+        if (lo < 0 && hi > 0)
+        {
+          expected.emplace(i, j, k);
+        }
+      }
+    }
+  }
+  const double bound = std::sqrt(3.0) / 2.0 * std::ldexp(1.0, -8);
+  for (vtkIdType s = 0; s < ob->GetNumberOfSamples(); ++s)
+  {
+    int ijk[3];
+    ob->GetSampleGridPoint(s, ijk);
+    EXPECT_TRUE(got.emplace(ijk[0], ijk[1], ijk[2]).second) << "two samples in one cell";
+    double x[3];
+    ob->GetSamplePosition(s, x);
+    EXPECT_LE(std::fabs(vtkMath::Dot(normal, x) - d) / h, bound);
+  }
+  EXPECT_GT(expected.size(), 400u);
+  EXPECT_TRUE(got == expected) << got.size() << " cells sampled, " << expected.size()
+                               << " crossed by the plane";
 }
 
 // A sphere: samples within the bound of the tessellation, and near the true sphere.
