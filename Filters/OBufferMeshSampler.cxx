@@ -27,7 +27,7 @@ struct Incidence
   std::uint64_t Key;
   std::uint64_t Triangle;
   float Area;
-  float Centroid[3]; // relative to the cell's grid point: float keeps 1e-8 grid units here
+  float Centroid[3]; // relative to the cell's grid point, where a float resolves 3e-8 grid units
 };
 
 /// Cells are processed in blocks of a fixed size, so the output order is thread-independent.
