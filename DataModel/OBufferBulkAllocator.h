@@ -27,6 +27,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <mutex>
@@ -45,17 +46,22 @@ namespace obuffer
 constexpr std::size_t BulkBytes = std::size_t(4) << 20;
 constexpr std::size_t HugePageBytes = std::size_t(2) << 20;
 
-/// The size a large block really has: a whole number of huge pages.
+/// Blocks from this size on are kept for reuse when freed (BulkBlockCache).
+constexpr std::size_t CachedBytes = std::size_t(64) << 10;
+
+/// The size a kept block really has: whole huge pages from BulkBytes on, whole 4 KiB pages
+/// below.
 inline std::size_t BulkBlockBytes(std::size_t bytes)
 {
-  return (bytes + HugePageBytes - 1) / HugePageBytes * HugePageBytes;
+  const std::size_t unit = bytes >= BulkBytes ? HugePageBytes : std::size_t(4096);
+  return (bytes + unit - 1) / unit * unit;
 }
 
 /**
- * Large blocks freed by ReleaseBulk, kept for reuse, process-wide and thread-safe. A request
- * takes the smallest kept block that holds it and is at most twice its size; at most
- * Capacity() bytes are kept (1/16 of the physical memory, at most 2 GiB), beyond which blocks
- * are freed. Never destroyed, so that containers released at exit still find it.
+ * Blocks of CachedBytes and more freed by ReleaseBulk, kept for reuse, process-wide and
+ * thread-safe. A request takes the smallest kept block that holds it and is at most twice its
+ * size; at most Capacity() bytes are kept (1/16 of the physical memory, at most 2 GiB), beyond
+ * which blocks are freed. Never destroyed, so that containers released at exit still find it.
  */
 class BulkBlockCache
 {
@@ -74,7 +80,10 @@ public:
     for (size_t i = 0; i < this->Blocks.size(); ++i)
     {
       const std::size_t size = this->Blocks[i].second;
-      if (size >= bytes && size / 2 <= bytes &&
+      // A huge-page request needs a huge-page aligned block (not a smaller one's malloc).
+      const bool aligned = bytes < BulkBytes ||
+        reinterpret_cast<std::uintptr_t>(this->Blocks[i].first) % HugePageBytes == 0;
+      if (aligned && size >= bytes && size / 2 <= bytes &&
         (best == this->Blocks.size() || size < this->Blocks[best].second))
       {
         best = i;
@@ -137,17 +146,17 @@ private:
 inline void* AllocateBulk(std::size_t bytes)
 {
   void* p = nullptr;
+  const std::size_t rounded = BulkBlockBytes(bytes);
+  if (rounded < bytes)
+  {
+    throw std::bad_alloc();
+  }
+  if (bytes >= CachedBytes && (p = BulkBlockCache::Instance().Take(rounded)) != nullptr)
+  {
+    return p;
+  }
   if (bytes >= BulkBytes)
   {
-    const std::size_t rounded = BulkBlockBytes(bytes);
-    if (rounded < bytes)
-    {
-      throw std::bad_alloc();
-    }
-    if ((p = BulkBlockCache::Instance().Take(rounded)) != nullptr)
-    {
-      return p;
-    }
     if (posix_memalign(&p, HugePageBytes, rounded) != 0)
     {
       throw std::bad_alloc();
@@ -157,7 +166,7 @@ inline void* AllocateBulk(std::size_t bytes)
 #endif
     return p;
   }
-  p = std::malloc(bytes > 0 ? bytes : 1);
+  p = std::malloc(bytes >= CachedBytes ? rounded : (bytes > 0 ? bytes : 1));
   if (!p)
   {
     throw std::bad_alloc();
@@ -165,10 +174,11 @@ inline void* AllocateBulk(std::size_t bytes)
   return p;
 }
 
-/// Release a block of `bytes` from AllocateBulk: large ones are kept for reuse if there is room.
+/// Release a block of `bytes` from AllocateBulk: from CachedBytes on, it is kept for reuse if
+/// there is room.
 inline void ReleaseBulk(void* p, std::size_t bytes) noexcept
 {
-  if (p && bytes >= BulkBytes && BulkBlockCache::Instance().Keep(p, BulkBlockBytes(bytes)))
+  if (p && bytes >= CachedBytes && BulkBlockCache::Instance().Keep(p, BulkBlockBytes(bytes)))
   {
     return;
   }

@@ -86,7 +86,7 @@ struct Piece
 /// patches whose position the Poisson pass decides.
 struct BlockOutput
 {
-  std::vector<MeshSample> Samples;
+  BulkVector<MeshSample> Samples;
   std::vector<std::int64_t> Deferred; // indices into Samples
   MeshSamplerStatistics Stats;
 };
