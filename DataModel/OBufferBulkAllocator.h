@@ -12,9 +12,9 @@
  * transparent huge pages, the default of Debian's kernels) the same 64 MiB is touched in a
  * tenth of the time. Elsewhere, or where the kernel says no, the advice is a no-op.
  *
- * Warm memory is cheaper still: the large blocks this library's containers free are kept
- * (BulkBlockCache, bounded) and handed to the next conversion, whose first touch then costs
- * nothing. glibc does not do that for us: blocks above its mmap threshold are unmapped on free,
+ * Warm memory is cheaper still: the blocks of 64 KiB and more this library's containers free
+ * are kept (BulkBlockCache, bounded) and handed to the next conversion, whose first touch then
+ * costs nothing. glibc does not do that for us: blocks above its mmap threshold are unmapped on free,
  * and a thread's arena is unmapped when it empties.
  *
  * Everything allocated here may be released by free() too, so a block may be handed to a VTK
@@ -29,6 +29,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <new>
@@ -76,28 +77,19 @@ public:
   void* Take(std::size_t bytes)
   {
     const std::lock_guard<std::mutex> lock(this->Mutex);
-    size_t best = this->Blocks.size();
-    for (size_t i = 0; i < this->Blocks.size(); ++i)
+    for (auto it = this->Blocks.lower_bound(bytes);
+         it != this->Blocks.end() && it->first / 2 <= bytes; ++it)
     {
-      const std::size_t size = this->Blocks[i].second;
       // A huge-page request needs a huge-page aligned block (not a smaller one's malloc).
-      const bool aligned = bytes < BulkBytes ||
-        reinterpret_cast<std::uintptr_t>(this->Blocks[i].first) % HugePageBytes == 0;
-      if (aligned && size >= bytes && size / 2 <= bytes &&
-        (best == this->Blocks.size() || size < this->Blocks[best].second))
+      if (bytes < BulkBytes || reinterpret_cast<std::uintptr_t>(it->second) % HugePageBytes == 0)
       {
-        best = i;
+        void* p = it->second;
+        this->Kept -= it->first;
+        this->Blocks.erase(it);
+        return p;
       }
     }
-    if (best == this->Blocks.size())
-    {
-      return nullptr;
-    }
-    void* p = this->Blocks[best].first;
-    this->Kept -= this->Blocks[best].second;
-    this->Blocks[best] = this->Blocks.back();
-    this->Blocks.pop_back();
-    return p;
+    return nullptr;
   }
 
   /// Keep a block of `bytes` (its BulkBlockBytes size) if there is room; false if not.
@@ -108,7 +100,7 @@ public:
     {
       return false;
     }
-    this->Blocks.emplace_back(p, bytes);
+    this->Blocks.emplace(bytes, p);
     this->Kept += bytes;
     return true;
   }
@@ -136,7 +128,7 @@ private:
   }
 
   std::mutex Mutex;
-  std::vector<std::pair<void*, std::size_t>> Blocks;
+  std::multimap<std::size_t, void*> Blocks; // by size
   std::size_t Kept = 0;
   std::size_t Limit = 0;
 };

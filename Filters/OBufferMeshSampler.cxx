@@ -101,11 +101,20 @@ public:
   {
   }
 
-  /// Buffers reused from cell to cell (one per block of cells), so cells allocate nothing.
+  /// A position the Poisson pass may move a flat cell's sample to.
+  struct Candidate
+  {
+    Vec3 X;
+    std::int64_t Triangle;
+    double Clearance;
+  };
+
+  /// Buffers reused from cell to cell (one per range of cells), so cells allocate nothing.
   struct Scratch
   {
     std::vector<Piece> Pieces;
     std::vector<const Piece*> Sheet[2];
+    std::vector<Candidate> Candidates; // the Poisson pass's
   };
 
   /// The pieces of a base cell, from its incidences (polygons not clipped yet).
@@ -476,22 +485,8 @@ public:
    * halfway points), the one nearest the centroid outside the disks of the neighbours'
    * samples, the radius shrinking until one qualifies.
    */
-  /// Buffers of the Poisson pass, reused from cell to cell (one per range of samples).
-  struct PoissonScratch
-  {
-    struct Candidate
-    {
-      Vec3 X;
-      std::int64_t Triangle;
-      double Clearance;
-    };
-    std::vector<Piece> Pieces;
-    std::vector<const Piece*> Sheet;
-    std::vector<Candidate> Candidates;
-  };
-
   void PlaceFlatSample(const std::int64_t ijk[3], const Incidence* begin, const Incidence* end,
-    const std::vector<Vec3>& neighbours, PoissonScratch& scratch, MeshSample& sample) const
+    const std::vector<Vec3>& neighbours, Scratch& scratch, MeshSample& sample) const
   {
     const Vec3 current(static_cast<double>(ijk[0]) + sample.Offset[0],
       static_cast<double>(ijk[1]) + sample.Offset[1], static_cast<double>(ijk[2]) + sample.Offset[2]);
@@ -510,18 +505,19 @@ public:
     // The patch (its sheet) and its candidates, only for the cells that need them.
     const Box box = CellBox(this->G, ijk);
     CellPieces(ijk, begin, end, scratch.Pieces);
-    scratch.Sheet.clear();
+    std::vector<const Piece*>& sheet = scratch.Sheet[0];
+    sheet.clear();
     for (const Piece& p : scratch.Pieces)
     {
       if (Dot(this->M.Normal[p.Triangle], this->M.Normal[sample.Triangle]) >= SheetCosine)
       {
-        scratch.Sheet.push_back(&p);
+        sheet.push_back(&p);
       }
     }
     auto& candidates = scratch.Candidates;
     candidates.clear();
     candidates.push_back({ current, sample.Triangle, 0.0 });
-    for (const Piece* p : scratch.Sheet)
+    for (const Piece* p : sheet)
     {
       const Polygon& poly = this->PolygonOf(*p, box);
       for (int v = 0; v < poly.N; ++v)
@@ -547,7 +543,7 @@ public:
     {
       return;
     }
-    const PoissonScratch::Candidate* best = nullptr;
+    const Candidate* best = nullptr;
     double bestD2 = std::numeric_limits<double>::max();
     for (const auto& c : candidates)
     {
@@ -560,7 +556,7 @@ public:
     }
     // The halfway points lie on the patch only if it is convex; snap them back on it.
     const Vec3 normal(sample.Normal[0], sample.Normal[1], sample.Normal[2]);
-    this->Finish(ijk, box, 0, scratch.Sheet, best->X, normal, sample);
+    this->Finish(ijk, box, 0, sheet, best->X, normal, sample);
   }
 
   std::uint64_t CellKey(const std::int64_t ijk[3]) const { return this->G.SortKey(ijk); }
@@ -931,7 +927,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   vtkSMPTools::For(0, static_cast<std::int64_t>(samples.size()),
     [&](std::int64_t begin, std::int64_t end) {
       std::vector<Vec3> neighbours;
-      Sampler::PoissonScratch scratch;
+      Sampler::Scratch scratch;
       for (std::int64_t i = begin; i < end; ++i)
       {
         const std::int64_t c = deferredCell[static_cast<size_t>(i)];
