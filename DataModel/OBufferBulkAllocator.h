@@ -17,8 +17,10 @@
  * costs nothing. glibc does not do that for us: blocks above its mmap threshold are unmapped on free,
  * and a thread's arena is unmapped when it empties.
  *
- * Everything allocated here may be released by free() too, so a block may be handed to a VTK
- * array (AllocateBulkTuples) with VTK_DATA_ARRAY_FREE (it is then not kept for reuse).
+ * Everything allocated here may be released by free() too. A block handed to a VTK array
+ * (AllocateBulkTuples) goes back to the cache when the array frees it (ReleaseLentBulk, its
+ * free function): the output arrays of one run are the blocks of the next, instead of taking
+ * kept blocks out of circulation and leaving later requests fresh pages.
  */
 #ifndef OBufferBulkAllocator_h
 #define OBufferBulkAllocator_h
@@ -33,6 +35,7 @@
 #include <memory>
 #include <mutex>
 #include <new>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -105,6 +108,27 @@ public:
     return true;
   }
 
+  /// Remember the size of a block lent to an owner that frees it by its address alone.
+  void Lend(void* p, std::size_t bytes)
+  {
+    const std::lock_guard<std::mutex> lock(this->Mutex);
+    this->Lent[p] = bytes;
+  }
+
+  /// The size a lent block was allocated with (and forget it), or 0 if it was not lent.
+  std::size_t Returned(void* p)
+  {
+    const std::lock_guard<std::mutex> lock(this->Mutex);
+    const auto it = this->Lent.find(p);
+    if (it == this->Lent.end())
+    {
+      return 0;
+    }
+    const std::size_t bytes = it->second;
+    this->Lent.erase(it);
+    return bytes;
+  }
+
   std::size_t KeptBytes()
   {
     const std::lock_guard<std::mutex> lock(this->Mutex);
@@ -129,6 +153,7 @@ private:
 
   std::mutex Mutex;
   std::multimap<std::size_t, void*> Blocks; // by size
+  std::unordered_map<void*, std::size_t> Lent;
   std::size_t Kept = 0;
   std::size_t Limit = 0;
 };
@@ -172,6 +197,18 @@ inline void ReleaseBulk(void* p, std::size_t bytes) noexcept
 {
   if (p && bytes >= CachedBytes && BulkBlockCache::Instance().Keep(p, BulkBlockBytes(bytes)))
   {
+    return;
+  }
+  std::free(p);
+}
+
+/// The free function of VTK arrays given bulk memory: a lent block goes back to the cache.
+inline void ReleaseLentBulk(void* p)
+{
+  const std::size_t bytes = p ? BulkBlockCache::Instance().Returned(p) : 0;
+  if (bytes > 0)
+  {
+    ReleaseBulk(p, bytes);
     return;
   }
   std::free(p);
@@ -269,8 +306,15 @@ void AllocateBulkTuples(Array* array, long long tuples)
   {
     throw std::bad_alloc();
   }
-  array->SetVoidArray(AllocateBulk(values * size),
-    static_cast<decltype(array->GetNumberOfValues())>(values), 0, Array::VTK_DATA_ARRAY_FREE);
+  const std::size_t bytes = values * size;
+  void* p = AllocateBulk(bytes);
+  if (bytes >= CachedBytes)
+  {
+    BulkBlockCache::Instance().Lend(p, bytes);
+  }
+  array->SetVoidArray(
+    p, static_cast<decltype(array->GetNumberOfValues())>(values), 0, Array::VTK_DATA_ARRAY_USER_DEFINED);
+  array->SetArrayFreeFunction(&ReleaseLentBulk);
 }
 } // namespace obuffer
 

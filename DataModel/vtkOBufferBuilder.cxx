@@ -195,13 +195,17 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   obuffer::BulkVector<std::uint64_t>& keys = *in.Keys;
   const vtkIdType n = static_cast<vtkIdType>(keys.size());
 
-  // 1. Count the valid samples and find the largest key.
+  // 1. Count the valid samples, find the largest key, and whether the keys are in order
+  //    already (a converter that visits the cells in key order): then nothing is sorted or
+  //    moved.
   vtkIdType chunks = ChunkCount(n);
   std::vector<vtkIdType> counts(static_cast<size_t>(chunks));
   std::vector<std::uint64_t> largest(static_cast<size_t>(chunks), 0);
+  std::vector<char> chunkInOrder(static_cast<size_t>(chunks), 1);
   ForChunks(n, chunks, [&](vtkIdType c, vtkIdType b, vtkIdType e) {
     vtkIdType count = 0;
     std::uint64_t top = 0;
+    bool inOrder = b == 0 || keys[b - 1] <= keys[b];
     for (vtkIdType i = b; i < e; ++i)
     {
       if (keys[i] != obuffer::InvalidKey)
@@ -209,12 +213,17 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
         ++count;
         top = std::max(top, keys[i]);
       }
+      inOrder = inOrder && (i + 1 == e || keys[i] <= keys[i + 1]);
     }
     counts[c] = count;
     largest[c] = top;
+    chunkInOrder[c] = inOrder ? 1 : 0;
   });
   const vtkIdType valid = ExclusiveScan(counts);
   const std::uint64_t topKey = *std::max_element(largest.begin(), largest.end());
+  // Invalid samples have the largest key, so in-order keys with all samples valid are sorted.
+  const bool inOrder = valid == n &&
+    std::all_of(chunkInOrder.begin(), chunkInOrder.end(), [](char c) { return c != 0; });
 
   // 2. The elements to sort, in id order, and a spare buffer (neither is touched beforehand:
   //    fresh pages are filled by the parallel loops).
@@ -259,8 +268,9 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   spare = obuffer::MakeBulkArray<Element>(static_cast<size_t>(std::max<vtkIdType>(count, 1)));
 
   // 3. Sort; the valid samples come first.
-  Element* sorted = obuffer::RadixSort(data, spare.get(), count, keyBits,
-    [](const Element& e) { return Traits::Key(e); });
+  Element* sorted = inOrder ? data
+                            : obuffer::RadixSort(data, spare.get(), count, keyBits,
+                                [](const Element& e) { return Traits::Key(e); });
   Element* other = sorted == data ? spare.get() : data;
   vtkIdType m = valid;
 
@@ -486,6 +496,11 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
   for (int i = 0; i < inPD->GetNumberOfArrays(); ++i)
   {
     vtkAbstractArray* a = inPD->GetAbstractArray(i);
+    if (inOrder && m == n)
+    {
+      outPD->AddArray(a); // already in render order: shared (the builder lets go of it)
+      continue;
+    }
     vtkSmartPointer<vtkAbstractArray> out = vtk::TakeSmartPointer(a->NewInstance());
     out->SetName(a->GetName());
     out->SetNumberOfComponents(a->GetNumberOfComponents());

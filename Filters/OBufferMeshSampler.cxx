@@ -819,19 +819,47 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   }
   report(0.4);
 
-  // Cell runs, and the sorted keys of the cells (for the neighbour lookups of the Poisson pass).
-  BulkVector<std::int64_t> cellStart;
-  BulkVector<std::uint64_t> cellKeys;
-  for (std::int64_t i = 0; i < ni; ++i)
-  {
-    if (i == 0 || incidences[i].Key != incidences[i - 1].Key)
+  // Cell runs, and the sorted keys of the cells (for the neighbour lookups of the Poisson pass):
+  // counted per part, then written, so that the arrays have their exact sizes.
+  auto startsRun = [&](std::int64_t i) {
+    return i == 0 || incidences[i].Key != incidences[i - 1].Key;
+  };
+  const std::int64_t parts = std::max<std::int64_t>(1, std::min<std::int64_t>(ni / 65536, 256));
+  auto partBegin = [&](std::int64_t p) { return ni * p / parts; };
+  std::vector<std::int64_t> partCells(static_cast<size_t>(parts + 1), 0);
+  vtkSMPTools::For(0, parts, 1, [&](std::int64_t p0, std::int64_t p1) {
+    for (std::int64_t p = p0; p < p1; ++p)
     {
-      cellStart.push_back(i);
-      cellKeys.push_back(incidences[i].Key);
+      std::int64_t runs = 0;
+      for (std::int64_t i = partBegin(p); i < partBegin(p + 1); ++i)
+      {
+        runs += startsRun(i) ? 1 : 0;
+      }
+      partCells[static_cast<size_t>(p + 1)] = runs;
     }
+  });
+  for (std::int64_t p = 0; p < parts; ++p)
+  {
+    partCells[static_cast<size_t>(p + 1)] += partCells[static_cast<size_t>(p)];
   }
-  const std::int64_t numberOfCells = static_cast<std::int64_t>(cellStart.size());
-  cellStart.push_back(ni);
+  const std::int64_t numberOfCells = partCells.back();
+  BulkVector<std::int64_t> cellStart(static_cast<size_t>(numberOfCells + 1));
+  BulkVector<std::uint64_t> cellKeys(static_cast<size_t>(numberOfCells));
+  vtkSMPTools::For(0, parts, 1, [&](std::int64_t p0, std::int64_t p1) {
+    for (std::int64_t p = p0; p < p1; ++p)
+    {
+      std::int64_t c = partCells[static_cast<size_t>(p)];
+      for (std::int64_t i = partBegin(p); i < partBegin(p + 1); ++i)
+      {
+        if (startsRun(i))
+        {
+          cellStart[static_cast<size_t>(c)] = i;
+          cellKeys[static_cast<size_t>(c++)] = incidences[i].Key;
+        }
+      }
+    }
+  });
+  cellStart[static_cast<size_t>(numberOfCells)] = ni;
 
   // 2. One representative per cell (or several), in blocks of cells. Each cell remembers its
   // first sample and whether that one waits for the Poisson pass.

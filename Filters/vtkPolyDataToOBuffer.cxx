@@ -19,6 +19,7 @@
 #include "vtkPolyData.h"
 #include "vtkSMPTools.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 
@@ -192,70 +193,120 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
   vtkPolyData* input, const obuffer::Grid& grid, vtkOBuffer* output)
 {
   // Triangles on the fly: polygons as fans (quads split on the shorter diagonal), strips with
-  // alternating winding. Each triangle remembers its cell, for cell-data attributes.
+  // alternating winding. Each triangle remembers its cell, for cell-data attributes. The
+  // arrays get their exact sizes first: grown by push_back, their blocks of every size in
+  // between would be taken from the bulk cache and leave later requests fresh pages.
+  vtkPoints* points = input->GetPoints();
+  vtkCellArray* polys = input->GetPolys();
+  vtkCellArray* strips = input->GetStrips();
+  const vtkIdType np = points->GetNumberOfPoints();
+  const vtkIdType numberOfVerts = input->GetNumberOfVerts() + input->GetNumberOfLines();
+  const vtkIdType numberOfPolys = polys->GetNumberOfCells();
   obuffer::BulkVector<std::int64_t> triangles;
   obuffer::BulkVector<vtkIdType> sourceCell;
-  vtkPoints* points = input->GetPoints();
-  const vtkIdType numberOfVerts = input->GetNumberOfVerts() + input->GetNumberOfLines();
-  vtkIdType cellId = numberOfVerts;
-  auto add = [&](vtkIdType a, vtkIdType b, vtkIdType c, vtkIdType cell) {
-    triangles.push_back(a);
-    triangles.push_back(b);
-    triangles.push_back(c);
-    sourceCell.push_back(cell);
-  };
-  vtkIdType npts;
-  const vtkIdType* pts;
-  vtkCellArray* polys = input->GetPolys();
-  for (polys->InitTraversal(); polys->GetNextCell(npts, pts); ++cellId)
+  std::atomic<bool> badId(false);
+  if (strips->GetNumberOfCells() == 0 && polys->GetNumberOfConnectivityIds() == 3 * numberOfPolys)
   {
-    if (npts == 4)
+    // Only triangles: the connectivity array is the triangle list, copied by the threads.
+    triangles.resize(static_cast<size_t>(3 * numberOfPolys));
+    sourceCell.resize(static_cast<size_t>(numberOfPolys));
+    auto copy = [&](const auto* connectivity) {
+      vtkSMPTools::For(0, numberOfPolys, [&](vtkIdType begin, vtkIdType end) {
+        bool bad = false;
+        for (vtkIdType c = begin; c < end; ++c)
+        {
+          for (int k = 0; k < 3; ++k)
+          {
+            const std::int64_t id = connectivity[3 * c + k];
+            triangles[static_cast<size_t>(3 * c + k)] = id;
+            bad = bad || id < 0 || id >= np;
+          }
+          sourceCell[static_cast<size_t>(c)] = numberOfVerts + c;
+        }
+        if (bad)
+        {
+          badId = true;
+        }
+      });
+    };
+    if (polys->IsStorage64Bit())
     {
-      double p[4][3];
-      for (int k = 0; k < 4; ++k)
-      {
-        points->GetPoint(pts[k], p[k]);
-      }
-      if (vtkMath::Distance2BetweenPoints(p[0], p[2]) <= vtkMath::Distance2BetweenPoints(p[1], p[3]))
-      {
-        add(pts[0], pts[1], pts[2], cellId);
-        add(pts[0], pts[2], pts[3], cellId);
-      }
-      else
-      {
-        add(pts[0], pts[1], pts[3], cellId);
-        add(pts[1], pts[2], pts[3], cellId);
-      }
-      continue;
+      copy(polys->GetConnectivityArray64()->GetPointer(0));
     }
-    for (vtkIdType k = 1; k + 1 < npts; ++k)
+    else
     {
-      add(pts[0], pts[k], pts[k + 1], cellId);
+      copy(polys->GetConnectivityArray32()->GetPointer(0));
     }
   }
-  vtkCellArray* strips = input->GetStrips();
-  for (strips->InitTraversal(); strips->GetNextCell(npts, pts); ++cellId)
+  else
   {
-    for (vtkIdType k = 0; k + 2 < npts; ++k)
+    vtkIdType count = 0;
+    vtkIdType npts;
+    const vtkIdType* pts;
+    for (vtkCellArray* cells : { polys, strips })
     {
-      if (k % 2 == 0)
+      for (cells->InitTraversal(); cells->GetNextCell(npts, pts);)
       {
-        add(pts[k], pts[k + 1], pts[k + 2], cellId);
+        count += std::max<vtkIdType>(0, npts - 2);
       }
-      else
+    }
+    triangles.reserve(static_cast<size_t>(3 * count));
+    sourceCell.reserve(static_cast<size_t>(count));
+    vtkIdType cellId = numberOfVerts;
+    auto add = [&](vtkIdType a, vtkIdType b, vtkIdType c, vtkIdType cell) {
+      triangles.push_back(a);
+      triangles.push_back(b);
+      triangles.push_back(c);
+      sourceCell.push_back(cell);
+      badId = badId.load() || std::min({ a, b, c }) < 0 || std::max({ a, b, c }) >= np;
+    };
+    for (polys->InitTraversal(); polys->GetNextCell(npts, pts); ++cellId)
+    {
+      if (npts == 4 && std::max({ pts[0], pts[1], pts[2], pts[3] }) < np &&
+        std::min({ pts[0], pts[1], pts[2], pts[3] }) >= 0)
       {
-        add(pts[k + 1], pts[k], pts[k + 2], cellId);
+        double p[4][3];
+        for (int k = 0; k < 4; ++k)
+        {
+          points->GetPoint(pts[k], p[k]);
+        }
+        if (vtkMath::Distance2BetweenPoints(p[0], p[2]) <=
+          vtkMath::Distance2BetweenPoints(p[1], p[3]))
+        {
+          add(pts[0], pts[1], pts[2], cellId);
+          add(pts[0], pts[2], pts[3], cellId);
+        }
+        else
+        {
+          add(pts[0], pts[1], pts[3], cellId);
+          add(pts[1], pts[2], pts[3], cellId);
+        }
+        continue;
+      }
+      for (vtkIdType k = 1; k + 1 < npts; ++k)
+      {
+        add(pts[0], pts[k], pts[k + 1], cellId);
+      }
+    }
+    for (strips->InitTraversal(); strips->GetNextCell(npts, pts); ++cellId)
+    {
+      for (vtkIdType k = 0; k + 2 < npts; ++k)
+      {
+        if (k % 2 == 0)
+        {
+          add(pts[k], pts[k + 1], pts[k + 2], cellId);
+        }
+        else
+        {
+          add(pts[k + 1], pts[k], pts[k + 2], cellId);
+        }
       }
     }
   }
-  const vtkIdType np = points->GetNumberOfPoints();
-  for (std::int64_t id : triangles)
+  if (badId)
   {
-    if (id < 0 || id >= np)
-    {
-      vtkErrorMacro("A cell refers to point " << id << ", but the input has " << np << ".");
-      return false;
-    }
+    vtkErrorMacro("A cell refers to a point id outside [0, " << np << ").");
+    return false;
   }
   obuffer::BulkVector<double> xyz(static_cast<size_t>(3 * np));
   vtkSMPTools::For(0, np, [&](vtkIdType begin, vtkIdType end) {
@@ -305,23 +356,31 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
   vtkNew<vtkFloatArray> normals;
   normals->SetName("Normals");
   normals->SetNumberOfComponents(3);
-  normals->SetNumberOfTuples(m);
-  vtkNew<vtkFloatArray> errors;
-  errors->SetName("SplatError");
-  errors->SetNumberOfTuples(m);
+  obuffer::AllocateBulkTuples(normals.GetPointer(), m);
+  // The splat error is what the refining modes bound; a uniform O-buffer does not carry it.
+  vtkSmartPointer<vtkFloatArray> errors;
+  if (this->Mode != UNIFORM)
+  {
+    errors = vtkSmartPointer<vtkFloatArray>::New();
+    errors->SetName("SplatError");
+    obuffer::AllocateBulkTuples(errors.Get(), m);
+  }
   vtkSMPTools::For(0, m, [&](vtkIdType begin, vtkIdType end) {
     for (vtkIdType i = begin; i < end; ++i)
     {
       const obuffer::MeshSample& s = samples[static_cast<size_t>(i)];
       builder->SetSample(i, s.GridPoint, s.Offset, builder->GetMaximumLevel() > 0 ? s.Level : 0);
       normals->SetTypedTuple(i, s.Normal);
-      errors->SetValue(i, s.Error);
+      if (errors)
+      {
+        errors->SetValue(i, s.Error);
+      }
     }
   });
   vtkPointData* sampleData = builder->GetSampleData();
   sampleData->AddArray(normals);
   sampleData->SetActiveNormals("Normals");
-  if (this->Mode != UNIFORM)
+  if (errors)
   {
     sampleData->AddArray(errors);
   }

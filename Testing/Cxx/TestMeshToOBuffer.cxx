@@ -653,6 +653,20 @@ TEST(MeshToOBuffer, BadMeshesAreClearErrors)
   errors->Clear();
   filter->Modified();
   filter->Update();
-  EXPECT_GT(errors->Errors, 0);
+  EXPECT_NE(errors->AllErrors.find("point id outside"), std::string::npos) << errors->AllErrors;
   EXPECT_EQ(filter->GetOutput()->GetNumberOfPoints(), 0);
+  // The same in a quad (triangulated one cell at a time, not copied as a triangle list), and
+  // below zero.
+  for (const vtkIdType bad : { vtkIdType(9), vtkIdType(-1) })
+  {
+    vtkNew<vtkCellArray> quad;
+    const vtkIdType ids[4] = { 0, 1, 2, bad };
+    quad->InsertNextCell(4, ids);
+    flat->SetPolys(quad);
+    errors->Clear();
+    filter->Modified();
+    filter->Update();
+    EXPECT_NE(errors->AllErrors.find("point id outside"), std::string::npos) << errors->AllErrors;
+    EXPECT_EQ(filter->GetOutput()->GetNumberOfPoints(), 0);
+  }
 }

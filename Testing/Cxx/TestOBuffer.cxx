@@ -384,8 +384,9 @@ TEST(OBufferBulkAllocator, LargeBlocksStartOnAHugePageAndBelongToTheirArrays)
   EXPECT_NE(empty, nullptr) << "an empty block is still a block to free";
   std::free(empty);
 
-  // A VTK array given bulk tuples has them, owns them (VTK_DATA_ARRAY_FREE: released and
-  // regrown by free and realloc, which the sanitizer build checks) and grows as usual.
+  // A VTK array given bulk tuples has them, owns them and grows as usual (VTK copies into a
+  // block of its own and frees the old one through the array's free function, which the
+  // sanitizer build checks): the block it lets go of goes back to the cache.
   const vtkIdType tuples = 700000; // 8.4 MB: a huge-page block
   vtkNew<vtkFloatArray> a;
   a->SetNumberOfComponents(3);
@@ -398,7 +399,13 @@ TEST(OBufferBulkAllocator, LargeBlocksStartOnAHugePageAndBelongToTheirArrays)
     f[i] = static_cast<float>(i % 1000);
   }
   const float extra[3] = { -1.0f, -2.0f, -3.0f };
+  obuffer::BulkBlockCache& cache = obuffer::BulkBlockCache::Instance();
+  const std::size_t keptBefore = cache.KeptBytes();
   a->InsertNextTuple(extra);
+  EXPECT_EQ(cache.KeptBytes(), keptBefore + obuffer::BulkBlockBytes(3 * tuples * sizeof(float)));
+  EXPECT_EQ(obuffer::AllocateBulk(3 * tuples * sizeof(float)), static_cast<void*>(f))
+    << "the next request of that size reuses the array's old block";
+  obuffer::ReleaseBulk(f, 3 * tuples * sizeof(float));
   ASSERT_EQ(a->GetNumberOfTuples(), tuples + 1);
   EXPECT_EQ(a->GetValue(3 * tuples - 1), static_cast<float>((3 * tuples - 1) % 1000));
   EXPECT_EQ(a->GetValue(3 * tuples + 2), -3.0f);
