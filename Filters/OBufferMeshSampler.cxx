@@ -942,26 +942,43 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
     }
   });
 
-  // Poisson pass: flat cells keep away from the samples the other cells placed. Neighbour
-  // cells are found by binary search in the sorted cell keys, within the same brick when they
-  // share it (a key differs by at most 273 there, so does the neighbour's position).
-  auto findCell = [&](std::int64_t c, std::uint64_t key) -> std::int64_t {
-    const bool sameBrick = (key >> LocalIndexBits) == (cellKeys[static_cast<size_t>(c)] >> LocalIndexBits);
-    const std::int64_t lo = sameBrick ? std::max<std::int64_t>(0, c - 273) : 0;
-    const std::int64_t hi = sameBrick ? std::min(numberOfCells, c + 274) : numberOfCells;
-    const auto it = std::lower_bound(cellKeys.begin() + lo, cellKeys.begin() + hi, key);
-    return (it != cellKeys.begin() + hi && *it == key) ? static_cast<std::int64_t>(it - cellKeys.begin()) : -1;
+  // Poisson pass: flat cells keep away from the samples the other cells placed. A neighbour in
+  // the same brick is looked up in a table of the brick's samples (built when the pass enters
+  // the brick: a deferred cell has 6 such lookups on average, a binary search each cost a
+  // third of the pass); one in another brick by binary search in the sorted cell keys.
+  const int shift = g.BrickShift();
+  const std::int64_t edgeMask = g.BrickEdge() - 1;
+  auto placedSample = [&](std::int64_t n) -> std::int64_t {
+    const std::int64_t j = n >= 0 ? cellFirst[static_cast<size_t>(n)] : -1;
+    return j >= 0 && !isDeferred[static_cast<size_t>(j)] ? j : -1;
+  };
+  auto findCell = [&](std::uint64_t key) -> std::int64_t {
+    const auto it = std::lower_bound(cellKeys.begin(), cellKeys.end(), key);
+    return (it != cellKeys.end() && *it == key) ? static_cast<std::int64_t>(it - cellKeys.begin()) : -1;
   };
   vtkSMPTools::For(0, static_cast<std::int64_t>(samples.size()),
     [&](std::int64_t begin, std::int64_t end) {
       std::vector<Vec3> neighbours;
       Sampler::Scratch scratch;
+      std::vector<std::int64_t> brickSample(static_cast<size_t>(LocalIndexMask + 1));
+      std::uint64_t tableBrick = std::numeric_limits<std::uint64_t>::max();
       for (std::int64_t i = begin; i < end; ++i)
       {
         const std::int64_t c = deferredCell[static_cast<size_t>(i)];
         if (c < 0)
         {
           continue;
+        }
+        const std::uint64_t brick = cellKeys[static_cast<size_t>(c)] >> LocalIndexBits;
+        if (brick != tableBrick)
+        {
+          std::fill(brickSample.begin(), brickSample.end(), std::int64_t(-1));
+          const auto first = std::lower_bound(cellKeys.begin(), cellKeys.end(), brick << LocalIndexBits);
+          for (auto it = first; it != cellKeys.end() && (*it >> LocalIndexBits) == brick; ++it)
+          {
+            brickSample[static_cast<size_t>(*it & LocalIndexMask)] = placedSample(it - cellKeys.begin());
+          }
+          tableBrick = brick;
         }
         MeshSample& sample = samples[static_cast<size_t>(i)];
         const std::int64_t* ijk = sample.GridPoint;
@@ -990,9 +1007,12 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
               {
                 continue;
               }
-              const std::int64_t n = findCell(c, g.SortKey(p));
-              const std::int64_t j = n >= 0 ? cellFirst[static_cast<size_t>(n)] : -1;
-              if (j >= 0 && !isDeferred[static_cast<size_t>(j)])
+              const bool sameBrick = ((p[0] ^ ijk[0]) | (p[1] ^ ijk[1]) | (p[2] ^ ijk[2])) >> shift == 0;
+              const std::int64_t j = sameBrick
+                ? brickSample[static_cast<size_t>((p[0] & edgeMask) | (p[1] & edgeMask) << shift |
+                    (p[2] & edgeMask) << (2 * shift))]
+                : placedSample(findCell(g.SortKey(p)));
+              if (j >= 0)
               {
                 const MeshSample& s = samples[static_cast<size_t>(j)];
                 neighbours.emplace_back(static_cast<double>(s.GridPoint[0]) + s.Offset[0],
