@@ -1007,14 +1007,36 @@ bool vtkMergeOBuffers::MergeAttributes(const std::vector<MergeInput>& records,
       }
     }
     obuffer::AllocateBulkTuples(out.Get(), total);
-    out->Fill(IsFloating(type) ? std::numeric_limits<double>::quiet_NaN() : 0.0);
+    // The inputs that have the array copy theirs; the samples of the others get NaN (0 for
+    // integers), written by the threads and only there.
+    std::vector<char> supplies(records.size(), 0);
     for (auto& e : list)
     {
       const MergeInput& r = records[e.first];
+      supplies[e.first] = 1;
       if (r.NumberOfSamples > 0)
       {
         out->InsertTuples(r.FirstSample, r.NumberOfSamples, 0, e.second);
       }
+    }
+    const double missing = IsFloating(type) ? std::numeric_limits<double>::quiet_NaN() : 0.0;
+    for (size_t k = 0; k < records.size(); ++k)
+    {
+      const MergeInput& r = records[k];
+      if (supplies[k] || r.NumberOfSamples == 0)
+      {
+        continue;
+      }
+      vtkSMPTools::For(r.FirstSample, r.FirstSample + r.NumberOfSamples,
+        [&](vtkIdType begin, vtkIdType end) {
+          for (vtkIdType t = begin; t < end; ++t)
+          {
+            for (int c = 0; c < components; ++c)
+            {
+              out->SetComponent(t, c, missing);
+            }
+          }
+        });
     }
     sampleData->AddArray(out);
     arrayNames.push_back(name);
