@@ -1,6 +1,7 @@
 set(classes
   vtkImageDataToOBuffer
   vtkMergeOBuffers
+  vtkOBufferConversionFilter
   vtkOBufferErrorMetrics
   vtkOBufferToPolyData
   vtkPolyDataToOBuffer)

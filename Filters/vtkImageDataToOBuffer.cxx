@@ -1345,18 +1345,8 @@ void vtkImageDataToOBuffer::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   static const char* types[] = { "Automatic", "Volume", "DepthImage" };
-  static const char* modes[] = { "Uniform", "Nonuniform", "Adaptive" };
   os << indent << "InputType: " << types[this->InputType] << "\n";
   os << indent << "Resolution: " << this->Resolution << "\n";
-  os << indent << "Spacing: (" << this->Spacing[0] << ", " << this->Spacing[1] << ", "
-     << this->Spacing[2] << ")\n";
-  os << indent << "Bounds: (" << this->Bounds[0] << ", " << this->Bounds[1] << ", "
-     << this->Bounds[2] << ", " << this->Bounds[3] << ", " << this->Bounds[4] << ", "
-     << this->Bounds[5] << ")\n";
-  os << indent << "BitsPerAxis: " << this->BitsPerAxis << "\n";
-  os << indent << "Mode: " << modes[this->Mode] << "\n";
-  os << indent << "MaximumError: " << this->MaximumError << "\n";
-  os << indent << "MaximumLevel: " << this->MaximumLevel << "\n";
   os << indent << "ArrayComponent: " << this->ArrayComponent << "\n";
   os << indent << "ScalarRange: (" << this->ScalarRange[0] << ", " << this->ScalarRange[1]
      << ")\n";

@@ -113,7 +113,7 @@
 #ifndef vtkImageDataToOBuffer_h
 #define vtkImageDataToOBuffer_h
 
-#include "vtkOBufferAlgorithm.h"
+#include "vtkOBufferConversionFilter.h"
 #include "vtkOBufferFiltersModule.h" // for export macro
 #include "vtkSmartPointer.h"         // for vtkSmartPointer
 
@@ -129,19 +129,12 @@ namespace obuffer
 struct Grid;
 }
 
-class VTKOBUFFERFILTERS_EXPORT vtkImageDataToOBuffer : public vtkOBufferAlgorithm
+class VTKOBUFFERFILTERS_EXPORT vtkImageDataToOBuffer : public vtkOBufferConversionFilter
 {
 public:
   static vtkImageDataToOBuffer* New();
-  vtkTypeMacro(vtkImageDataToOBuffer, vtkOBufferAlgorithm);
+  vtkTypeMacro(vtkImageDataToOBuffer, vtkOBufferConversionFilter);
   void PrintSelf(ostream& os, vtkIndent indent) override;
-
-  enum Modes
-  {
-    UNIFORM = 0,
-    NONUNIFORM = 1,
-    ADAPTIVE = 2
-  };
 
   enum InputTypes
   {
@@ -174,43 +167,8 @@ public:
   vtkGetMacro(Resolution, int);
   ///@}
 
-  ///@{
-  /// Explicit cell size, every component > 0. Default (0, 0, 0): unset. Anything else (a
-  /// zero, negative or non-finite component) is an error.
-  vtkSetVector3Macro(Spacing, double);
-  vtkGetVector3Macro(Spacing, double);
-  ///@}
-
-  ///@{
-  /// Box the grid covers. Unset (every min > max, the default) means the input's bounds;
-  /// inverted on one or two axes only is an error.
-  vtkSetVector6Macro(Bounds, double);
-  vtkGetVector6Macro(Bounds, double);
-  ///@}
-
-  ///@{
-  /// Bits per axis of the quantized offsets: 0 (float offsets) or 1..16. Default 8.
-  vtkSetClampMacro(BitsPerAxis, int, 0, 16);
-  vtkGetMacro(BitsPerAxis, int);
-  ///@}
-
-  ///@{
-  /// Uniform, nonuniform or adaptive (depth images only). Default uniform.
-  vtkSetClampMacro(Mode, int, UNIFORM, ADAPTIVE);
-  vtkGetMacro(Mode, int);
-  void SetModeToUniform() { this->SetMode(UNIFORM); }
-  void SetModeToNonuniform() { this->SetMode(NONUNIFORM); }
-  void SetModeToAdaptive() { this->SetMode(ADAPTIVE); }
-  ///@}
-
-  ///@{
-  /// Depth images: vtkPolyDataToOBuffer's MaximumError (grid units, default 0.05) and
-  /// MaximumLevel (default 3) of the nonuniform and adaptive modes.
-  vtkSetClampMacro(MaximumError, double, 0.0, 1.0);
-  vtkGetMacro(MaximumError, double);
-  vtkSetClampMacro(MaximumLevel, int, 0, 8);
-  vtkGetMacro(MaximumLevel, int);
-  ///@}
+  // Spacing, Bounds and BitsPerAxis: vtkOBufferConversionFilter. Mode: adaptive for depth
+  // images only; MaximumError and MaximumLevel: those of vtkPolyDataToOBuffer, for depth images.
 
   ///@{
   /// Component of the selected scalar array (volumes and depth images). Default 0.
@@ -296,12 +254,6 @@ protected:
 
   int InputType = AUTOMATIC;
   int Resolution = 0;
-  double Spacing[3] = { 0.0, 0.0, 0.0 };
-  double Bounds[6] = { 1.0, -1.0, 1.0, -1.0, 1.0, -1.0 };
-  int BitsPerAxis = 8;
-  int Mode = UNIFORM;
-  double MaximumError = 0.05;
-  int MaximumLevel = 3;
   int ArrayComponent = 0;
   double ScalarRange[2] = { 1.0, -1.0 };
   vtkPiecewiseFunction* OpacityFunction = nullptr;

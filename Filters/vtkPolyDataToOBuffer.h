@@ -3,7 +3,7 @@
  * @class   vtkPolyDataToOBuffer
  * @brief   Point clouds (paper §3.2) and triangle meshes (paper §3.1) to a 3D O-buffer.
  *
- * The base grid is either
+ * The base grid (properties of vtkOBufferConversionFilter) is either
  * - fitted: Resolution cells along the longest axis of Bounds (or of the input's bounds when
  *   Bounds are not set), cubic cells, the first grid point half a cell inside the minimum
  *   corner; or
@@ -41,7 +41,7 @@
 #ifndef vtkPolyDataToOBuffer_h
 #define vtkPolyDataToOBuffer_h
 
-#include "vtkOBufferAlgorithm.h"
+#include "vtkOBufferConversionFilter.h"
 #include "vtkOBufferFiltersModule.h" // for export macro
 
 #include <cstdint> // for std::int64_t
@@ -56,67 +56,17 @@ struct Grid;
 struct MeshSample;
 }
 
-class VTKOBUFFERFILTERS_EXPORT vtkPolyDataToOBuffer : public vtkOBufferAlgorithm
+class VTKOBUFFERFILTERS_EXPORT vtkPolyDataToOBuffer : public vtkOBufferConversionFilter
 {
 public:
   static vtkPolyDataToOBuffer* New();
-  vtkTypeMacro(vtkPolyDataToOBuffer, vtkOBufferAlgorithm);
+  vtkTypeMacro(vtkPolyDataToOBuffer, vtkOBufferConversionFilter);
   void PrintSelf(ostream& os, vtkIndent indent) override;
-
-  enum Modes
-  {
-    UNIFORM = 0,
-    NONUNIFORM = 1,
-    ADAPTIVE = 2
-  };
 
   ///@{
   /// Cells along the longest axis of the bounds, when Spacing is not set. Default 256.
   vtkSetClampMacro(Resolution, int, 1, 1 << 30);
   vtkGetMacro(Resolution, int);
-  ///@}
-
-  ///@{
-  /// Explicit cell size, every component > 0. Default (0, 0, 0): unset, Resolution decides.
-  /// Anything else (a zero, negative or non-finite component) is an error.
-  vtkSetVector3Macro(Spacing, double);
-  vtkGetVector3Macro(Spacing, double);
-  ///@}
-
-  ///@{
-  /// Box the grid covers. Unset (every min > max, the default) means the input's bounds;
-  /// inverted on one or two axes only is an error.
-  vtkSetVector6Macro(Bounds, double);
-  vtkGetVector6Macro(Bounds, double);
-  ///@}
-
-  ///@{
-  /// Bits per axis of the quantized offsets: 0 (float offsets) or 1..16. Default 8.
-  vtkSetClampMacro(BitsPerAxis, int, 0, 16);
-  vtkGetMacro(BitsPerAxis, int);
-  ///@}
-
-  ///@{
-  /// Uniform, nonuniform or adaptive O-buffer. Default uniform.
-  vtkSetClampMacro(Mode, int, UNIFORM, ADAPTIVE);
-  vtkGetMacro(Mode, int);
-  void SetModeToUniform() { this->SetMode(UNIFORM); }
-  void SetModeToNonuniform() { this->SetMode(NONUNIFORM); }
-  void SetModeToAdaptive() { this->SetMode(ADAPTIVE); }
-  ///@}
-
-  ///@{
-  /// Largest sample-to-surface distance, in grid units, that nonuniform and adaptive surface
-  /// conversion accept before subdividing a cell. Default 0.05.
-  vtkSetClampMacro(MaximumError, double, 0.0, 1.0);
-  vtkGetMacro(MaximumError, double);
-  ///@}
-
-  ///@{
-  /// Subdivision depth limit of nonuniform and adaptive surface conversion (a subcell of
-  /// level L is 2^-L cells wide). Default 3.
-  vtkSetClampMacro(MaximumLevel, int, 0, 8);
-  vtkGetMacro(MaximumLevel, int);
   ///@}
 
   ///@{
@@ -137,12 +87,6 @@ protected:
     vtkPointData* sampleData);
 
   int Resolution = 256;
-  double Spacing[3] = { 0.0, 0.0, 0.0 };
-  double Bounds[6] = { 1.0, -1.0, 1.0, -1.0, 1.0, -1.0 };
-  int BitsPerAxis = 8;
-  int Mode = UNIFORM;
-  double MaximumError = 0.05;
-  int MaximumLevel = 3;
   vtkIdType NumberOfDroppedPoints = 0;
 
 private:
