@@ -76,15 +76,17 @@ public:
     return *cache;
   }
 
-  /// A kept block of at least `bytes` (a BulkBlockBytes size), or nullptr.
-  void* Take(std::size_t bytes)
+  /// A kept block of at least `bytes` (a BulkBlockBytes size), or nullptr; `huge`: the
+  /// request is one for huge pages (BulkBytes or more before rounding), which needs a block
+  /// aligned to them.
+  void* Take(std::size_t bytes, bool huge)
   {
     const std::lock_guard<std::mutex> lock(this->Mutex);
     for (auto it = this->Blocks.lower_bound(bytes);
          it != this->Blocks.end() && it->first / 2 <= bytes; ++it)
     {
       // A huge-page request needs a huge-page aligned block (not a smaller one's malloc).
-      if (bytes < BulkBytes || reinterpret_cast<std::uintptr_t>(it->second) % HugePageBytes == 0)
+      if (!huge || reinterpret_cast<std::uintptr_t>(it->second) % HugePageBytes == 0)
       {
         void* p = it->second;
         this->Kept -= it->first;
@@ -168,7 +170,8 @@ inline void* AllocateBulk(std::size_t bytes)
   {
     throw std::bad_alloc();
   }
-  if (bytes >= CachedBytes && (p = BulkBlockCache::Instance().Take(rounded)) != nullptr)
+  if (bytes >= CachedBytes &&
+    (p = BulkBlockCache::Instance().Take(rounded, bytes >= BulkBytes)) != nullptr)
   {
     return p;
   }

@@ -21,14 +21,19 @@ using namespace geometry;
 
 /// A triangle's part of a cell, found when the mesh is cut into cells: its area and centroid
 /// are all a cell's representative needs of it in most cells, so the polygon itself is cut
-/// again only where it is needed.
+/// again only where it is needed. 24 bytes: there are about 5 per cell, and they are sorted.
 struct Incidence
 {
   std::uint64_t Key;
-  std::uint64_t Triangle;
+  std::uint32_t Triangle;
   float Area;
-  float Centroid[3]; // relative to the cell's grid point, where a float resolves 3e-8 grid units
+  /// Relative to the cell's grid point, in steps of 1/CentroidScale grid units (1.5e-5: the
+  /// centroid only starts the search for the nearest point on the surface, or fixes the
+  /// position along a crease or flat patch, where such a shift keeps the sample on it).
+  std::int16_t Centroid[3];
 };
+constexpr double CentroidScale = 65534.0;
+static_assert(sizeof(Incidence) == 24, "an incidence is sorted and stored about 5 times a cell");
 
 /// Cells are processed in blocks of a fixed size, so the output order is thread-independent.
 constexpr std::int64_t CellBlock = 2048;
@@ -129,7 +134,7 @@ public:
       piece.Area = it->Area;
       for (int a = 0; a < 3; ++a)
       {
-        piece.Centroid[a] = static_cast<double>(ijk[a]) + it->Centroid[a];
+        piece.Centroid[a] = static_cast<double>(ijk[a]) + it->Centroid[a] / CentroidScale;
       }
       piece.Clipped = false;
     }
@@ -674,12 +679,13 @@ private:
     }
     Incidence incidence;
     incidence.Key = this->G.SortKey(this->IJK);
-    incidence.Triangle = static_cast<std::uint64_t>(this->T);
+    incidence.Triangle = static_cast<std::uint32_t>(this->T);
     incidence.Area = static_cast<float>(area);
     for (int a = 0; a < 3; ++a)
     {
-      incidence.Centroid[a] =
-        static_cast<float>(centroidArea[a] / area - static_cast<double>(this->IJK[a]));
+      const double c = centroidArea[a] / area - static_cast<double>(this->IJK[a]);
+      const double steps = std::max(-0.5, std::min(0.5, c)) * CentroidScale;
+      incidence.Centroid[a] = static_cast<std::int16_t>(steps + (steps >= 0 ? 0.5 : -0.5));
     }
     this->Out.push_back(incidence);
   }
@@ -711,6 +717,10 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   if (g.Dimension != 3)
   {
     return "triangle meshes need a 3D grid";
+  }
+  if (input.NumberOfTriangles > std::int64_t(std::numeric_limits<std::uint32_t>::max()))
+  {
+    return "more than 2^32 - 1 triangles (split the mesh)"; // a cell part keeps 32 bits of it
   }
   auto report = [&](double value) {
     if (progress)
@@ -764,7 +774,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   // 1. Mark cells: (cell, triangle) incidences, in fixed chunks of triangles (so the order
   // does not depend on the threads), gathered, then sorted by cell with a stable radix sort
   // (triangles stay in increasing order within a cell).
-  // 16384 triangles reserve 4 MiB of incidences: a bulk block, reused from run to run.
+  // 16384 triangles reserve 4 MiB of incidences (about 10 a triangle; a chunk that makes more
+  // grows): a huge-page bulk block, reused from run to run.
   constexpr std::int64_t TriangleChunk = 16384;
   const std::int64_t chunks = (nt + TriangleChunk - 1) / TriangleChunk;
   std::vector<BulkVector<Incidence>> chunkIncidences(static_cast<size_t>(chunks));
@@ -772,7 +783,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   {
     // Reserved here, not by the threads: glibc unmaps a thread's arena when it empties, so
     // memory reserved there is faulted in afresh on every run.
-    v.reserve(static_cast<size_t>(8 * TriangleChunk));
+    v.reserve(BulkBytes / sizeof(Incidence));
   }
   vtkSMPTools::For(0, chunks, 1, [&](std::int64_t c0, std::int64_t c1) {
     for (std::int64_t c = c0; c < c1; ++c)

@@ -359,6 +359,16 @@ TEST(OBufferBulkAllocator, FreedLargeBlocksAreReusedWithinTheCacheBound)
     obuffer::BulkVector<double> small(n / 3);
     EXPECT_NE(small.data(), first);
   }
+  // A block just under BulkBytes has 4 KiB pages, rounded up to BulkBytes: the same request
+  // finds it again (it is not taken for a huge-page request, whose block must be aligned).
+  for (std::size_t under : { std::size_t(16), std::size_t(1) })
+  {
+    void* block = obuffer::AllocateBulk(obuffer::BulkBytes - under);
+    obuffer::ReleaseBulk(block, obuffer::BulkBytes - under);
+    void* again = obuffer::AllocateBulk(obuffer::BulkBytes - under);
+    EXPECT_EQ(again, block) << under;
+    obuffer::ReleaseBulk(again, obuffer::BulkBytes - under);
+  }
   // Small blocks are freed, not kept; nothing is kept beyond the bound.
   const std::size_t kept = cache.KeptBytes();
   obuffer::ReleaseBulk(obuffer::AllocateBulk(1000), 1000);
