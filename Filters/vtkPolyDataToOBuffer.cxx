@@ -45,6 +45,41 @@ void ForPointChunks(vtkPoints* points, const Body& body)
   }
 }
 
+/// Whether every cell of the array has three points (its connectivity is a triangle list):
+/// checked on the offsets, since sizes that only add up to three a cell (a quad and a
+/// two-point polygon) are no triangle list.
+bool IsTriangleList(vtkCellArray* cells)
+{
+  const vtkIdType n = cells->GetNumberOfCells();
+  if (cells->GetNumberOfConnectivityIds() != 3 * n)
+  {
+    return false;
+  }
+  std::atomic<bool> triangles(true);
+  auto check = [&](const auto* offsets) {
+    vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
+      bool ok = true;
+      for (vtkIdType c = begin; c < end && ok; ++c)
+      {
+        ok = offsets[c + 1] - offsets[c] == 3;
+      }
+      if (!ok)
+      {
+        triangles = false;
+      }
+    });
+  };
+  if (cells->IsStorage64Bit())
+  {
+    check(cells->GetOffsetsArray64()->GetPointer(0));
+  }
+  else
+  {
+    check(cells->GetOffsetsArray32()->GetPointer(0));
+  }
+  return triangles;
+}
+
 /// Index of the first point with a non-finite coordinate, or -1.
 vtkIdType FirstNonFinitePoint(vtkPoints* points)
 {
@@ -205,7 +240,7 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
   obuffer::BulkVector<std::int64_t> triangles;
   obuffer::BulkVector<vtkIdType> sourceCell;
   std::atomic<bool> badId(false);
-  if (strips->GetNumberOfCells() == 0 && polys->GetNumberOfConnectivityIds() == 3 * numberOfPolys)
+  if (strips->GetNumberOfCells() == 0 && IsTriangleList(polys))
   {
     // Only triangles: the connectivity array is the triangle list, copied by the threads.
     triangles.resize(static_cast<size_t>(3 * numberOfPolys));

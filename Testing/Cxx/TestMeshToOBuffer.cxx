@@ -491,6 +491,30 @@ TEST(MeshToOBuffer, SmallAndDegenerateMeshes)
   auto c = Convert(degenerate, vtkPolyDataToOBuffer::UNIFORM, 48, 8);
   EXPECT_EQ(c->GetNumberOfSamples(), a->GetNumberOfSamples());
 
+  // A quad and a two-point polygon: six point ids in two cells, as many as two triangles
+  // have, but no triangle list. The quad's two triangles are sampled, the rest adds nothing.
+  vtkNew<vtkPolyData> quadOnly, quadAndPair;
+  vtkNew<vtkPoints> quadPoints;
+  quadPoints->InsertNextPoint(0.0, 0.0, 0.1);
+  quadPoints->InsertNextPoint(1.0, 0.0, 0.3);
+  quadPoints->InsertNextPoint(1.0, 1.0, 0.2);
+  quadPoints->InsertNextPoint(0.0, 1.0, 0.0);
+  const vtkIdType quadIds[4] = { 0, 1, 2, 3 }, pairIds[2] = { 1, 3 };
+  vtkNew<vtkCellArray> quadCells, mixedCells;
+  quadCells->InsertNextCell(4, quadIds);
+  mixedCells->InsertNextCell(4, quadIds);
+  mixedCells->InsertNextCell(2, pairIds);
+  quadOnly->SetPoints(quadPoints);
+  quadOnly->SetPolys(quadCells);
+  quadAndPair->SetPoints(quadPoints);
+  quadAndPair->SetPolys(mixedCells);
+  auto q = Convert(quadOnly, vtkPolyDataToOBuffer::UNIFORM, 24, 8);
+  auto qp = Convert(quadAndPair, vtkPolyDataToOBuffer::UNIFORM, 24, 8);
+  ASSERT_GT(q->GetNumberOfSamples(), 24);
+  ASSERT_EQ(qp->GetNumberOfSamples(), q->GetNumberOfSamples());
+  e = Measure(qp, quadOnly, 200);
+  EXPECT_LT(e.CoverageMax, Diagonal);
+
   vtkNew<vtkPolyData> needle;
   vtkNew<vtkPoints> needlePoints;
   needlePoints->InsertNextPoint(0.0, 0.0, 0.0);
