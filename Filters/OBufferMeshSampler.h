@@ -34,8 +34,10 @@
  *    MaximumLevel; the normal variation of the cell's triangles (Brodsky and Watson 2000)
  *    decides that before any representative is computed when the variation alone already
  *    exceeds what the error allows.
- * Cost is linear in triangles + marked cells; memory follows the marked cells. The output order
- * (and so everything downstream) is the same on any number of threads.
+ * Cost is linear in triangles + marked cells; memory follows the marked cells (24 bytes an
+ * incidence, about five a cell, while they are sorted). The output order (and so everything
+ * downstream) is the same on any number of threads. A mesh of more than 2^32 - 1 triangles is
+ * refused (an incidence keeps a 32-bit triangle index).
  */
 #ifndef OBufferMeshSampler_h
 #define OBufferMeshSampler_h
