@@ -200,7 +200,7 @@ public:
   void ProcessPatch(const std::int64_t ijk[3], const Box& box, int level,
     const std::vector<const Piece*>& pieces, BlockOutput& out) const
   {
-    const std::uint64_t cellKey = this->CellKey(ijk);
+    const std::uint64_t cellKey = this->G.SortKey(ijk);
     const double size = box.Hi[0] - box.Lo[0];
     double area = 0.0;
     Vec3 centroid = Vec3::Zero(), normalSum = Vec3::Zero(), vertexSum = Vec3::Zero();
@@ -563,8 +563,6 @@ public:
     const Vec3 normal(sample.Normal[0], sample.Normal[1], sample.Normal[2]);
     this->Finish(ijk, box, 0, sheet, best->X, normal, sample);
   }
-
-  std::uint64_t CellKey(const std::int64_t ijk[3]) const { return this->G.SortKey(ijk); }
 
 private:
   const Mesh& M;

@@ -56,7 +56,8 @@ bool IsTriangleList(vtkCellArray* cells)
     return false;
   }
   std::atomic<bool> triangles(true);
-  auto check = [&](const auto* offsets) {
+  cells->Visit([&](auto& state) {
+    const auto* offsets = state.GetOffsets()->GetPointer(0);
     vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
       bool ok = true;
       for (vtkIdType c = begin; c < end && ok; ++c)
@@ -68,15 +69,7 @@ bool IsTriangleList(vtkCellArray* cells)
         triangles = false;
       }
     });
-  };
-  if (cells->IsStorage64Bit())
-  {
-    check(cells->GetOffsetsArray64()->GetPointer(0));
-  }
-  else
-  {
-    check(cells->GetOffsetsArray32()->GetPointer(0));
-  }
+  });
   return triangles;
 }
 
@@ -239,13 +232,15 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
   const vtkIdType numberOfPolys = polys->GetNumberOfCells();
   obuffer::BulkVector<std::int64_t> triangles;
   obuffer::BulkVector<vtkIdType> sourceCell;
-  std::atomic<bool> badId(false);
+  bool badId = false;
   if (strips->GetNumberOfCells() == 0 && IsTriangleList(polys))
   {
     // Only triangles: the connectivity array is the triangle list, copied by the threads.
     triangles.resize(static_cast<size_t>(3 * numberOfPolys));
     sourceCell.resize(static_cast<size_t>(numberOfPolys));
-    auto copy = [&](const auto* connectivity) {
+    std::atomic<bool> bads(false);
+    polys->Visit([&](auto& state) {
+      const auto* connectivity = state.GetConnectivity()->GetPointer(0);
       vtkSMPTools::For(0, numberOfPolys, [&](vtkIdType begin, vtkIdType end) {
         bool bad = false;
         for (vtkIdType c = begin; c < end; ++c)
@@ -260,18 +255,11 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
         }
         if (bad)
         {
-          badId = true;
+          bads = true;
         }
       });
-    };
-    if (polys->IsStorage64Bit())
-    {
-      copy(polys->GetConnectivityArray64()->GetPointer(0));
-    }
-    else
-    {
-      copy(polys->GetConnectivityArray32()->GetPointer(0));
-    }
+    });
+    badId = bads;
   }
   else
   {
@@ -293,7 +281,7 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
       triangles.push_back(b);
       triangles.push_back(c);
       sourceCell.push_back(cell);
-      badId = badId.load() || std::min({ a, b, c }) < 0 || std::max({ a, b, c }) >= np;
+      badId = badId || std::min({ a, b, c }) < 0 || std::max({ a, b, c }) >= np;
     };
     for (polys->InitTraversal(); polys->GetNextCell(npts, pts); ++cellId)
     {

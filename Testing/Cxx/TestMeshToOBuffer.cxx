@@ -32,6 +32,7 @@
 #include <random>
 #include <set>
 #include <tuple>
+#include <vector>
 
 namespace
 {
@@ -669,24 +670,15 @@ TEST(MeshToOBuffer, BadMeshesAreClearErrors)
   filter->Update();
   EXPECT_NE(errors->AllErrors.find("no area"), std::string::npos) << errors->AllErrors;
   EXPECT_EQ(filter->GetOutput()->GetNumberOfPoints(), 0);
-  // A polygon that refers to a point that does not exist.
-  vtkNew<vtkCellArray> broken;
-  const vtkIdType wrong[3] = { 0, 1, 7 };
-  broken->InsertNextCell(3, wrong);
-  flat->SetPolys(broken);
-  errors->Clear();
-  filter->Modified();
-  filter->Update();
-  EXPECT_NE(errors->AllErrors.find("point id outside"), std::string::npos) << errors->AllErrors;
-  EXPECT_EQ(filter->GetOutput()->GetNumberOfPoints(), 0);
-  // The same in a quad (triangulated one cell at a time, not copied as a triangle list), and
-  // below zero.
-  for (const vtkIdType bad : { vtkIdType(9), vtkIdType(-1) })
+  // A polygon that refers to a point that does not exist: a triangle (copied with the
+  // triangle list) and quads (triangulated one cell at a time), above and below the range.
+  const std::vector<std::vector<vtkIdType>> wrongCells = { { 0, 1, 7 }, { 0, 1, 2, 9 },
+    { 0, 1, 2, -1 } };
+  for (const std::vector<vtkIdType>& ids : wrongCells)
   {
-    vtkNew<vtkCellArray> quad;
-    const vtkIdType ids[4] = { 0, 1, 2, bad };
-    quad->InsertNextCell(4, ids);
-    flat->SetPolys(quad);
+    vtkNew<vtkCellArray> broken;
+    broken->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
+    flat->SetPolys(broken);
     errors->Clear();
     filter->Modified();
     filter->Update();
