@@ -134,7 +134,7 @@ public:
       piece.Area = it->Area;
       for (int a = 0; a < 3; ++a)
       {
-        piece.Centroid[a] = static_cast<double>(ijk[a]) + it->Centroid[a] / CentroidScale;
+        piece.Centroid[a] = static_cast<double>(ijk[a]) + it->Centroid[a] * (1.0 / CentroidScale);
       }
       piece.Clipped = false;
     }
@@ -313,6 +313,13 @@ public:
     std::int64_t bestTriangle = pieces.front()->Triangle;
     for (const Piece* p : pieces)
     {
+      // The triangle's plane is no farther than the triangle: a cheap bound that skips a
+      // piece once a nearer one is found (the result is the same).
+      const double plane = Dot(this->M.Normal[p->Triangle], x) - this->M.Offset[p->Triangle];
+      if (!(plane * plane < bestD2))
+      {
+        continue;
+      }
       double bary[3];
       Vec3 q = ClosestPointOnTriangle(x, this->M.Corner(p->Triangle, 0),
         this->M.Corner(p->Triangle, 1), this->M.Corner(p->Triangle, 2), bary);
