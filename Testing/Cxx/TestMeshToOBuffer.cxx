@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Triangle meshes to O-buffers (paper §3.1), checked against exact geometry: analytic
 // surfaces, and the exact point-triangle distance of VTK's cell locator.
+#include "OBufferMeshSampler.h"
 #include "OBufferTestUtilities.h"
 #include "vtkCellArray.h"
 #include "vtkCubeSource.h"
@@ -684,5 +685,31 @@ TEST(MeshToOBuffer, BadMeshesAreClearErrors)
     filter->Update();
     EXPECT_NE(errors->AllErrors.find("point id outside"), std::string::npos) << errors->AllErrors;
     EXPECT_EQ(filter->GetOutput()->GetNumberOfPoints(), 0);
+  }
+}
+
+// An incidence keeps a 32-bit triangle index: a mesh of 2^32 triangles is refused before any
+// of its arrays is read (none are given here) or any memory is taken for it.
+TEST(MeshToOBuffer, MoreThan32BitTriangleIndicesAreAClearError)
+{
+  obuffer::MeshSamplerOptions options;
+  obuffer::Grid& g = options.BaseGrid;
+  g.Dimension = 3;
+  g.BitsPerAxis = 8;
+  for (int a = 0; a < 3; ++a)
+  {
+    g.Origin[a] = 0.0;
+    g.Spacing[a] = 1.0;
+    g.Dimensions[a] = 64;
+  }
+  for (const std::int64_t triangles : { std::int64_t(1) << 32, std::int64_t(1) << 40 })
+  {
+    obuffer::MeshSamplerInput input;
+    input.NumberOfPoints = 3;
+    input.NumberOfTriangles = triangles;
+    obuffer::MeshSampleVector samples(1);
+    const std::string error = obuffer::SampleMesh(input, options, samples);
+    EXPECT_NE(error.find("2^32 - 1 triangles"), std::string::npos) << error;
+    EXPECT_TRUE(samples.empty());
   }
 }
