@@ -279,7 +279,8 @@ struct Timing
   }
   double Min() const
   {
-    return this->Seconds.empty() ? 0.0 : *std::min_element(this->Seconds.begin(), this->Seconds.end());
+    return this->Seconds.empty() ? 0.0
+                                 : *std::min_element(this->Seconds.begin(), this->Seconds.end());
   }
 };
 
@@ -339,7 +340,10 @@ public:
     return *this;
   }
   Json& Value(const std::string& key, int v) { return this->Value(key, static_cast<long long>(v)); }
-  Json& Value(const std::string& key, long v) { return this->Value(key, static_cast<long long>(v)); }
+  Json& Value(const std::string& key, long v)
+  {
+    return this->Value(key, static_cast<long long>(v));
+  }
   Json& Value(const std::string& key, unsigned long v)
   {
     return this->Value(key, static_cast<long long>(v));
@@ -560,7 +564,8 @@ inline void WriteEnvironment(Json& json)
 }
 
 /// Value of `--name value` on the command line, or `fallback`.
-inline std::string Option(int argc, char* argv[], const std::string& name, const std::string& fallback)
+inline std::string Option(
+  int argc, char* argv[], const std::string& name, const std::string& fallback)
 {
   for (int i = 1; i + 1 < argc; ++i)
   {

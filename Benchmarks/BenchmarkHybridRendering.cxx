@@ -21,12 +21,11 @@
  *  3 ct_bone_translucent: the same with the bone at opacity 0.3. Ours; the GPU ray caster with
  *                  dual depth peeling for volumes and the bone as a translucent actor (reference).
  *  4 surface:      a surface-only O-buffer of about 1M samples (stanford-bunny.obj subdivided
- *                  twice, 1,111,216 triangles, uniform at 512^3, 8 bits). Ours; vtkPointGaussianMapper
- *                  on the decoded sample positions (splat radius = our disk, opaque).
- *  5 lut:          lookup-table warping on and off, on case 1 and case 4.
- *  6 skipping:     the whole CT converted (no voxel dropped), a transfer function whose opacity
- *                  is zero below the 90th percentile of the voxel values (90 % transparent);
- *                  transparent-brick skipping on and off.
+ *                  twice, 1,111,216 triangles, uniform at 512^3, 8 bits). Ours;
+ * vtkPointGaussianMapper on the decoded sample positions (splat radius = our disk, opaque). 5 lut:
+ * lookup-table warping on and off, on case 1 and case 4. 6 skipping:     the whole CT converted (no
+ * voxel dropped), a transfer function whose opacity is zero below the 90th percentile of the voxel
+ * values (90 % transparent); transparent-brick skipping on and off.
  */
 #include "vtkActor.h"
 #include "vtkCamera.h"
@@ -292,7 +291,8 @@ int main(int argc, char* argv[])
       return 2;
     }
   }
-  auto wanted = [&](int n) { return only.empty() || only.find("," + std::to_string(n) + ",") != std::string::npos; };
+  auto wanted = [&](int n)
+  { return only.empty() || only.find("," + std::to_string(n) + ",") != std::string::npos; };
 
   std::vector<Case> cases;
   auto ct = Cranium();
@@ -308,7 +308,8 @@ int main(int argc, char* argv[])
   auto fixedPoint = [&](Scene& scene, double sampleDistance) {
     obuffer_scene::AddFixedPoint(scene.Renderer, ct, ctProperty, sampleDistance);
   };
-  auto gpu = [&](Scene& scene) { obuffer_scene::AddGpuRayCaster(scene.Renderer, ct, ctProperty, 0.0); };
+  auto gpu = [&](Scene& scene)
+  { obuffer_scene::AddGpuRayCaster(scene.Renderer, ct, ctProperty, 0.0); };
 
   Timing lutCtOn, lutCtOff;
   if (wanted(1) || wanted(5))
@@ -514,8 +515,9 @@ int main(int argc, char* argv[])
     cases.push_back(c);
   }
 
-  std::cout << "{\n  \"benchmark\": \"hybrid_rendering\",\n  \"vtk\": \"" << vtkVersion::GetVTKVersion()
-            << "\",\n  \"smp_backend\": \"" << vtkSMPTools::GetBackend()
+  std::cout << "{\n  \"benchmark\": \"hybrid_rendering\",\n  \"vtk\": \""
+            << vtkVersion::GetVTKVersion() << "\",\n  \"smp_backend\": \""
+            << vtkSMPTools::GetBackend()
             << "\",\n  \"threads\": " << vtkSMPTools::GetEstimatedNumberOfThreads()
             << ",\n  \"size\": " << Size << ",\n  \"views\": " << Views << ",\n  \"cases\": [\n";
   for (size_t i = 0; i < cases.size(); ++i)

@@ -159,7 +159,10 @@ public:
     return *this;
   }
   Json& Value(const std::string& key, int v) { return this->Value(key, static_cast<long long>(v)); }
-  Json& Value(const std::string& key, long v) { return this->Value(key, static_cast<long long>(v)); }
+  Json& Value(const std::string& key, long v)
+  {
+    return this->Value(key, static_cast<long long>(v));
+  }
   Json& Value(const std::string& key, unsigned long v)
   {
     return this->Value(key, static_cast<long long>(v));

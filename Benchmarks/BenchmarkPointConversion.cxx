@@ -474,7 +474,8 @@ int main(int argc, char* argv[])
         int compared = 0;
         for (const Method& peer : methods)
         {
-          if (peer.Bins == "automatic" || (peer.Bins == "our_grid" && peer.Resolution == ours.Resolution))
+          if (peer.Bins == "automatic" ||
+            (peer.Bins == "our_grid" && peer.Resolution == ours.Resolution))
           {
             met = ratio(ours, peer, json, "vs_locator_" + peer.Bins) >= 1.0 && met;
             ++compared;

@@ -69,7 +69,8 @@ std::map<std::string, std::uint64_t> ObufSections(const std::string& path)
   namespace fmt = obuffer::file;
   std::map<std::string, std::uint64_t> sections;
   std::ifstream in(path, std::ios::binary);
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<unsigned char> bytes(
+    (std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   sections["header"] = fmt::HeaderSize;
   std::uint64_t p = fmt::HeaderSize;
   while (p + fmt::SectionHeaderSize <= bytes.size())
@@ -228,7 +229,8 @@ double RunOpenVdb(Json& json, const std::string& name, int bits, const VtkPositi
   tools::PointIndexGrid::Ptr indexGrid;
   const double buildSeconds = obench::TimeOnce([&]() {
     indexGrid = tools::createPointIndexGrid<tools::PointIndexGrid>(positions, *transform);
-    vdb = points::createPointDataGrid<Codec, points::PointDataGrid>(*indexGrid, positions, *transform);
+    vdb =
+      points::createPointDataGrid<Codec, points::PointDataGrid>(*indexGrid, positions, *transform);
   });
   vdb->setName("points");
   const double writeSeconds = obench::TimeOnce([&]() {

@@ -100,7 +100,8 @@ void WriteFingerprint(obench::Json& json, const std::string& name, vtkOBuffer* o
     vtkAbstractArray* a = pd->GetAbstractAttribute(t);
     if (a)
     {
-      json.Value(vtkDataSetAttributes::GetAttributeTypeAsString(t), a->GetName() ? a->GetName() : "");
+      json.Value(
+        vtkDataSetAttributes::GetAttributeTypeAsString(t), a->GetName() ? a->GetName() : "");
     }
   }
   json.EndObject();
@@ -174,7 +175,8 @@ int main(int argc, char* argv[])
         filter->SetInputData(input);
         filter->SetResolution(c.Resolution);
         filter->SetBitsPerAxis(c.Bits);
-        filter->SetMode(c.Uniform ? vtkPolyDataToOBuffer::UNIFORM : vtkPolyDataToOBuffer::NONUNIFORM);
+        filter->SetMode(
+          c.Uniform ? vtkPolyDataToOBuffer::UNIFORM : vtkPolyDataToOBuffer::NONUNIFORM);
         filter->Update();
         WriteFingerprint(json,
           set.Name + (c.Uniform ? "/uniform" : "/nonuniform") + "/res" +
@@ -226,7 +228,8 @@ int main(int argc, char* argv[])
         builder->GetSampleData()->ShallowCopy(input->GetPointData());
         vtkNew<vtkOBuffer> ob;
         builder->Finalize(ob);
-        WriteFingerprint(json, set.Name + "/builder/rule" + std::to_string(rule) + "/res128/bits6", ob);
+        WriteFingerprint(
+          json, set.Name + "/builder/rule" + std::to_string(rule) + "/res128/bits6", ob);
       }
     }
     json.EndArray();

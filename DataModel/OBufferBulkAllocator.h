@@ -14,8 +14,8 @@
  *
  * Warm memory is cheaper still: the blocks of 64 KiB and more this library's containers free
  * are kept (BulkBlockCache, bounded) and handed to the next conversion, whose first touch then
- * costs nothing. glibc does not do that for us: blocks above its mmap threshold are unmapped on free,
- * and a thread's arena is unmapped when it empties.
+ * costs nothing. glibc does not do that for us: blocks above its mmap threshold are unmapped on
+ * free, and a thread's arena is unmapped when it empties.
  *
  * Everything allocated here may be released by free() too. A block handed to a VTK array
  * (AllocateBulkTuples) goes back to the cache when the array frees it (ReleaseLentBulk, its
@@ -315,8 +315,8 @@ void AllocateBulkTuples(Array* array, long long tuples)
   {
     BulkBlockCache::Instance().Lend(p, bytes);
   }
-  array->SetVoidArray(
-    p, static_cast<decltype(array->GetNumberOfValues())>(values), 0, Array::VTK_DATA_ARRAY_USER_DEFINED);
+  array->SetVoidArray(p, static_cast<decltype(array->GetNumberOfValues())>(values), 0,
+    Array::VTK_DATA_ARRAY_USER_DEFINED);
   array->SetArrayFreeFunction(&ReleaseLentBulk);
 }
 } // namespace obuffer

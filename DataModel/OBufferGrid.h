@@ -178,8 +178,8 @@ struct Grid
       const double u = this->GridCoordinate(a, x[a]);
       const double top = static_cast<double>(this->Dimensions[a]) - 0.5;
       const double tolerance = 1e-9 +
-        8.0 * std::numeric_limits<double>::epsilon() * (std::fabs(x[a]) + std::fabs(this->Origin[a])) /
-          this->Spacing[a];
+        8.0 * std::numeric_limits<double>::epsilon() *
+          (std::fabs(x[a]) + std::fabs(this->Origin[a])) / this->Spacing[a];
       if (!(u >= -0.5 - tolerance) || !(u <= top + tolerance))
       {
         return false; // outside, or NaN

@@ -41,7 +41,8 @@ Record* RadixSort(Record* data, Record* spare, std::int64_t n, int keyBits, KeyO
   // Parts of the array: a few per thread, none tiny. The result does not depend on them (a
   // stable sort has one result).
   const std::int64_t threads = std::max(1, vtkSMPTools::GetEstimatedNumberOfThreads());
-  const std::int64_t parts = std::max<std::int64_t>(1, std::min<std::int64_t>(4 * threads, n / 32768));
+  const std::int64_t parts =
+    std::max<std::int64_t>(1, std::min<std::int64_t>(4 * threads, n / 32768));
   auto partBegin = [&](std::int64_t p) {
     return static_cast<std::int64_t>(static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(p) /
       static_cast<std::uint64_t>(parts));
@@ -64,7 +65,8 @@ Record* RadixSort(Record* data, Record* spare, std::int64_t n, int keyBits, KeyO
       }
     });
     // A digit that every record shares would move nothing.
-    const std::int64_t first = static_cast<std::int64_t>((static_cast<std::uint64_t>(key(src[0])) >> shift) & mask);
+    const std::int64_t first =
+      static_cast<std::int64_t>((static_cast<std::uint64_t>(key(src[0])) >> shift) & mask);
     std::int64_t sharing = 0;
     for (std::int64_t p = 0; p < parts; ++p)
     {

@@ -246,7 +246,8 @@ bool vtkOBuffer::UpdateFromArrays(std::string* why)
   // Decode from the arrays unless the points already do exactly that.
   auto* current =
     this->Points ? vtkOBufferPositionArray::SafeDownCast(this->Points->GetData()) : nullptr;
-  if (!current || !current->IsDecoding() || current->GetNumberOfTuples() != this->GetNumberOfPoints())
+  if (!current || !current->IsDecoding() ||
+    current->GetNumberOfTuples() != this->GetNumberOfPoints())
   {
     vtkNew<vtkOBufferPositionArray> positions;
     positions->SetName("Points");
@@ -497,7 +498,8 @@ bool vtkOBuffer::FindCellSamples(const int ijk[3], vtkIdType range[2])
   const auto local = static_cast<unsigned short>(key & obuffer::LocalIndexMask);
   const vtkTypeInt64* keys = keysArray->GetPointer(0);
   const vtkIdType nb = keysArray->GetNumberOfTuples();
-  const vtkTypeInt64* found = std::lower_bound(keys, keys + nb, static_cast<vtkTypeInt64>(brickKey));
+  const vtkTypeInt64* found =
+    std::lower_bound(keys, keys + nb, static_cast<vtkTypeInt64>(brickKey));
   if (found == keys + nb || *found != brickKey)
   {
     return false;

@@ -393,7 +393,8 @@ bool BuildRenderForm(const BuildInput& in, vtkOBuffer* output, std::string& why)
     sorted = other;
   }
   auto idOf = [sorted](vtkIdType j) { return Traits::Id(sorted[j]); };
-  auto brickOf = [sorted](vtkIdType j) { return Traits::Key(sorted[j]) >> obuffer::LocalIndexBits; };
+  auto brickOf = [sorted](vtkIdType j)
+  { return Traits::Key(sorted[j]) >> obuffer::LocalIndexBits; };
 
   // 5. Local indices.
   vtkNew<vtkUnsignedShortArray> local;
@@ -796,9 +797,9 @@ bool vtkOBufferBuilder::Finalize(vtkOBuffer* output)
   {
     if (inPD->GetAbstractArray(i)->GetNumberOfTuples() != n)
     {
-      vtkErrorMacro("Sample attribute '" << (inPD->GetArrayName(i) ? inPD->GetArrayName(i) : "")
-                                         << "' has " << inPD->GetAbstractArray(i)->GetNumberOfTuples()
-                                         << " tuples for " << n << " samples.");
+      vtkErrorMacro("Sample attribute '"
+        << (inPD->GetArrayName(i) ? inPD->GetArrayName(i) : "") << "' has "
+        << inPD->GetAbstractArray(i)->GetNumberOfTuples() << " tuples for " << n << " samples.");
       return false;
     }
   }

@@ -97,7 +97,10 @@ public:
   ///@{
   /// One decode per tuple instead of one per component.
   using GenericBase::GetTuple;
-  void GetTuple(vtkIdType tupleIdx, double* tuple) override { this->GetTypedTuple(tupleIdx, tuple); }
+  void GetTuple(vtkIdType tupleIdx, double* tuple) override
+  {
+    this->GetTypedTuple(tupleIdx, tuple);
+  }
   ///@}
 
   /// Materializes the positions as a double AOS buffer and returns a pointer into it.

@@ -6,9 +6,10 @@
  * Written by hand because they run a few million times per conversion and VTK has no
  * equivalent that is both exact and cheap enough: clipping a triangle to a box, and splitting a
  * polygon by a grid plane, with half-open faces (so that a surface lying exactly on a face
- * between two cells belongs to one of them, as grid points do in OBufferGrid.h), closest points with barycentric coordinates (Ericson, Real-Time Collision
- * Detection, 5.1.5), and a closed-form eigen-decomposition of symmetric 3x3 matrices (vtkMath's
- * Jacobi iteration is exact too but ten times slower, which shows at a million cells).
+ * between two cells belongs to one of them, as grid points do in OBufferGrid.h), closest points
+ * with barycentric coordinates (Ericson, Real-Time Collision Detection, 5.1.5), and a closed-form
+ * eigen-decomposition of symmetric 3x3 matrices (vtkMath's Jacobi iteration is exact too but ten
+ * times slower, which shows at a million cells).
  */
 #ifndef OBufferGeometry_h
 #define OBufferGeometry_h
@@ -244,7 +245,8 @@ inline void SplitPolygon(const Polygon& in, int axis, double bound, Polygon& bel
  * its vertices ordered counterclockwise about it (as clipping leaves a triangle's): the signed
  * areas of the fan need no square roots.
  */
-inline void PolygonMoments(const Polygon& p, const Vec3& normal, Vec3& centroidTimesArea, double& area)
+inline void PolygonMoments(
+  const Polygon& p, const Vec3& normal, Vec3& centroidTimesArea, double& area)
 {
   centroidTimesArea = Vec3::Zero();
   area = 0.0;

@@ -353,7 +353,8 @@ public:
       this->M.Corner(triangle, 2), bary);
     const Vec3& plane = this->M.Normal[triangle];
     // Adaptive O-buffers keep BitsPerAxis bits inside the sample's subcell.
-    const int bits = this->O.Mode == 2 ? SampleBits(this->G.BitsPerAxis, level) : this->G.BitsPerAxis;
+    const int bits =
+      this->O.Mode == 2 ? SampleBits(this->G.BitsPerAxis, level) : this->G.BitsPerAxis;
     double offset[3];
     for (int a = 0; a < 3; ++a)
     {
@@ -501,7 +502,8 @@ public:
     const std::vector<Vec3>& neighbours, Scratch& scratch, MeshSample& sample) const
   {
     const Vec3 current(static_cast<double>(ijk[0]) + sample.Offset[0],
-      static_cast<double>(ijk[1]) + sample.Offset[1], static_cast<double>(ijk[2]) + sample.Offset[2]);
+      static_cast<double>(ijk[1]) + sample.Offset[1],
+      static_cast<double>(ijk[2]) + sample.Offset[2]);
     auto clearance = [&](const Vec3& p) {
       double d2 = std::numeric_limits<double>::max();
       for (const Vec3& n : neighbours)
@@ -756,7 +758,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       // The vertex's cell: its nearest grid point, as OBufferGrid locates samples.
       std::int64_t ijk[3];
       double offset[3];
-      mesh.VertexKey[static_cast<size_t>(i)] = g.Locate(x, ijk, offset) ? g.SortKey(ijk) : InvalidKey;
+      mesh.VertexKey[static_cast<size_t>(i)] =
+        g.Locate(x, ijk, offset) ? g.SortKey(ijk) : InvalidKey;
     }
   });
   mesh.Normal.resize(static_cast<size_t>(nt));
@@ -970,7 +973,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   };
   auto findCell = [&](std::uint64_t key) -> std::int64_t {
     const auto it = std::lower_bound(cellKeys.begin(), cellKeys.end(), key);
-    return (it != cellKeys.end() && *it == key) ? static_cast<std::int64_t>(it - cellKeys.begin()) : -1;
+    return (it != cellKeys.end() && *it == key) ? static_cast<std::int64_t>(it - cellKeys.begin())
+                                                : -1;
   };
   vtkSMPTools::For(0, static_cast<std::int64_t>(samples.size()),
     [&](std::int64_t begin, std::int64_t end) {
@@ -989,10 +993,12 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
         if (brick != tableBrick)
         {
           std::fill(brickSample.begin(), brickSample.end(), std::int64_t(-1));
-          const auto first = std::lower_bound(cellKeys.begin(), cellKeys.end(), brick << LocalIndexBits);
+          const auto first =
+            std::lower_bound(cellKeys.begin(), cellKeys.end(), brick << LocalIndexBits);
           for (auto it = first; it != cellKeys.end() && (*it >> LocalIndexBits) == brick; ++it)
           {
-            brickSample[static_cast<size_t>(*it & LocalIndexMask)] = placedSample(it - cellKeys.begin());
+            brickSample[static_cast<size_t>(*it & LocalIndexMask)] =
+              placedSample(it - cellKeys.begin());
           }
           tableBrick = brick;
         }
@@ -1023,7 +1029,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
               {
                 continue;
               }
-              const bool sameBrick = ((p[0] ^ ijk[0]) | (p[1] ^ ijk[1]) | (p[2] ^ ijk[2])) >> shift == 0;
+              const bool sameBrick =
+                ((p[0] ^ ijk[0]) | (p[1] ^ ijk[1]) | (p[2] ^ ijk[2])) >> shift == 0;
               const std::int64_t j = sameBrick
                 ? brickSample[static_cast<size_t>((p[0] & edgeMask) | (p[1] & edgeMask) << shift |
                     (p[2] & edgeMask) << (2 * shift))]

@@ -132,7 +132,8 @@ struct VolumeKernels
           if constexpr (tabulated)
           {
             const long long lo = static_cast<long long>(std::numeric_limits<T>::lowest());
-            flags[static_cast<size_t>(v)] = table[static_cast<size_t>(static_cast<long long>(raw) - lo)];
+            flags[static_cast<size_t>(v)] =
+              table[static_cast<size_t>(static_cast<long long>(raw) - lo)];
             continue;
           }
           const double s = static_cast<double>(raw);
@@ -999,7 +1000,8 @@ bool vtkImageDataToOBuffer::BuildDepthMesh(vtkImageData* image, int source, vtkP
   {
     points = nullptr;
   }
-  vtkDataArray* mask = points && this->ValidArrayName ? pd->GetArray(this->ValidArrayName) : nullptr;
+  vtkDataArray* mask =
+    points && this->ValidArrayName ? pd->GetArray(this->ValidArrayName) : nullptr;
   vtkDataArray* depths = nullptr;
   if (points)
   {

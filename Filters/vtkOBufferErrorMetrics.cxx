@@ -197,7 +197,8 @@ double GridUnitOf(vtkOBuffer* ob)
 }
 
 /// Subdivisions k of a triangle's edges (see the header), or -1 beyond MaximumSubdivisions.
-vtkIdType Subdivisions(const double* a, const double* b, const double* c, double unit, double density)
+vtkIdType Subdivisions(
+  const double* a, const double* b, const double* c, double unit, double density)
 {
   double u[3], v[3], w[3], n[3];
   vtkMath::Subtract(b, a, u);
@@ -341,7 +342,8 @@ bool MeshToSample(vtkAlgorithm* self, vtkPolyData* samples, const TriangleMesh& 
     for (vtkIdType t = begin; t < end; ++t)
     {
       const auto& tri = mesh.Triangles[t];
-      k[t] = Subdivisions(mesh.Point(tri[0]), mesh.Point(tri[1]), mesh.Point(tri[2]), unit, density);
+      k[t] =
+        Subdivisions(mesh.Point(tri[0]), mesh.Point(tri[1]), mesh.Point(tri[2]), unit, density);
     }
   });
   double count = static_cast<double>(mesh.UsedPoints.size());

@@ -481,7 +481,8 @@ void vtkPolyDataToOBuffer::InterpolateAttributes(vtkPolyData* input,
     vtkSMPTools::For(0, m, [&](vtkIdType begin, vtkIdType end) {
       for (vtkIdType s = begin; s < end; ++s)
       {
-        out->SetTuple(s, sourceCell[static_cast<size_t>(samples[static_cast<size_t>(s)].Triangle)], in);
+        out->SetTuple(
+          s, sourceCell[static_cast<size_t>(samples[static_cast<size_t>(s)].Triangle)], in);
       }
     });
     sampleData->AddArray(out);

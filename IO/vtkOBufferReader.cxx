@@ -466,7 +466,8 @@ void Parse(Input& in, vtkOBuffer* output)
     {
       Fail("attribute '" + Printable(name) + "' has an invalid role");
     }
-    vtkSmartPointer<vtkDataArray> array = vtk::TakeSmartPointer(vtkDataArray::CreateDataArray(type));
+    vtkSmartPointer<vtkDataArray> array =
+      vtk::TakeSmartPointer(vtkDataArray::CreateDataArray(type));
     const std::uint64_t bytes =
       Checked(Checked(tuples, components), static_cast<std::uint64_t>(array->GetDataTypeSize()));
     if (payload.size() != 2u + nameLength + 20u + bytes)

@@ -66,7 +66,8 @@ bool AppendSection(std::string& out, const char tag[4], const unsigned char* raw
   fmt::PutU16(header + 6, codec == fmt::Raw ? 1 : shuffle);
   fmt::PutU64(header + 8, size);
   fmt::PutU64(header + 16, stored);
-  fmt::PutU32(header + 24, static_cast<std::uint32_t>(crc32_z(0L, raw, static_cast<z_size_t>(size))));
+  fmt::PutU32(
+    header + 24, static_cast<std::uint32_t>(crc32_z(0L, raw, static_cast<z_size_t>(size))));
   fmt::PutU32(header + 28, static_cast<std::uint32_t>(crc32(0L, header, 28)));
   out.append(reinterpret_cast<const char*>(header), sizeof(header));
   out.append(reinterpret_cast<const char*>(payload), static_cast<size_t>(stored));
@@ -216,7 +217,8 @@ void vtkOBufferWriter::WriteData()
   }
   if (levels)
   {
-    ok = ok && AppendSection(out, "LEVL", levels->GetPointer(0), static_cast<std::uint64_t>(n), 1, level);
+    ok = ok &&
+      AppendSection(out, "LEVL", levels->GetPointer(0), static_cast<std::uint64_t>(n), 1, level);
   }
   {
     vtkDataArray* offsets = input->GetOffsetsArray();

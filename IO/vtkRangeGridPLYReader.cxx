@@ -377,7 +377,8 @@ Header ParseHeader(const std::string& bytes)
       ++lists;
       if (!IsInteger(p.ValueType))
       {
-        Fail("the range_grid list holds " + std::string("floating-point values, not vertex indices"));
+        Fail(
+          "the range_grid list holds " + std::string("floating-point values, not vertex indices"));
       }
     }
   }
@@ -724,8 +725,8 @@ bool vtkRangeGridPLYReader::ReadPose()
     }
     return true;
   }
-  this->LastError = "the conf file '" + Printable(this->ConfFileName) + "' has no bmesh line for '" +
-    Printable(scan) + "'";
+  this->LastError = "the conf file '" + Printable(this->ConfFileName) +
+    "' has no bmesh line for '" + Printable(scan) + "'";
   return false;
 }
 
@@ -808,8 +809,9 @@ int vtkRangeGridPLYReader::RequestData(
     const double* p = scan.XYZ.data() + 3 * v;
     for (int r = 0; r < 3; ++r)
     {
-      points->SetTypedComponent(
-        c, r, static_cast<float>(M[4 * r] * p[0] + M[4 * r + 1] * p[1] + M[4 * r + 2] * p[2] + M[4 * r + 3]));
+      points->SetTypedComponent(c, r,
+        static_cast<float>(
+          M[4 * r] * p[0] + M[4 * r + 1] * p[1] + M[4 * r + 2] * p[2] + M[4 * r + 3]));
     }
     valid->SetValue(c, 1);
     for (std::size_t k = 0; k < extra.size(); ++k)

@@ -402,7 +402,8 @@ public:
         this->PixelOpaque[static_cast<std::int64_t>(py) * this->Width + px] = 1;
       }
       --this->Open;
-      --this->TileOpen[static_cast<size_t>(((py - this->Y0) / TileSize) * this->TilesPerRow + px / TileSize)];
+      --this->TileOpen[static_cast<size_t>(
+        ((py - this->Y0) / TileSize) * this->TilesPerRow + px / TileSize)];
     }
     /// All (or, with All false, some) of the strip's tiles within [xmin, xmax] x [ymin, ymax]
     /// (inside the image) are opaque: the pixels there cannot take any more colour.
@@ -508,7 +509,8 @@ public:
     const std::int64_t first = this->In.BrickStarts[fb.Index];
     // Positions [begin, end) of the brick's samples, or of its entries in the visible list.
     const std::int64_t begin = Listed ? this->In.VisibleStarts[fb.Index] : first;
-    const std::int64_t end = Listed ? this->In.VisibleStarts[fb.Index + 1] : this->In.BrickStarts[fb.Index + 1];
+    const std::int64_t end =
+      Listed ? this->In.VisibleStarts[fb.Index + 1] : this->In.BrickStarts[fb.Index + 1];
     auto sample = [&](std::int64_t position) -> std::int64_t {
       return Listed ? first + this->In.VisibleOffsets[position] : position;
     };
@@ -786,7 +788,8 @@ public:
           {
             const std::uint32_t q = this->In.Offsets8 ? this->In.Offsets8[d * i + a]
                                                       : this->In.Offsets16[d * i + a];
-            o = DequantizeOffset(q, SampleBits(g.BitsPerAxis, this->In.Levels ? this->In.Levels[i] : 0));
+            o = DequantizeOffset(
+              q, SampleBits(g.BitsPerAxis, this->In.Levels ? this->In.Levels[i] : 0));
           }
         }
         world[a] = g.Origin[a] + (static_cast<double>(fb.Corner[a] + local[a]) + o) * g.Spacing[a];
@@ -1156,7 +1159,8 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
     {
       continue;
     }
-    const double n = static_cast<double>(input.BrickStarts[fb.Index + 1] - input.BrickStarts[fb.Index]);
+    const double n =
+      static_cast<double>(input.BrickStarts[fb.Index + 1] - input.BrickStarts[fb.Index]);
     const double perRow = (n + 64.0) / (r1 - r0 + 1); // + the brick's own traversal
     rowWork[static_cast<size_t>(r0)] += perRow;
     rowWork[static_cast<size_t>(r1) + 1] -= perRow;

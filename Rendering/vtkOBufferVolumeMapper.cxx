@@ -209,7 +209,8 @@ bool vtkOBufferVolumeMapper::UpdateInput()
     {
       const float* r = brickRange.data() + b * MaximumComponents * 2;
       in.ComponentRange[c][0] = std::min(in.ComponentRange[c][0], static_cast<double>(r[2 * c]));
-      in.ComponentRange[c][1] = std::max(in.ComponentRange[c][1], static_cast<double>(r[2 * c + 1]));
+      in.ComponentRange[c][1] =
+        std::max(in.ComponentRange[c][1], static_cast<double>(r[2 * c + 1]));
     }
   }
   in.InputTime = data->GetMTime();
@@ -240,7 +241,8 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
   // The length a volume sample's opacity is corrected for: the cube root of its cell's volume
   // (the splatting kernel integrates to the square of it; see OBufferSplatRenderer.cxx).
   const double* spacing = ob->GetSpacing();
-  const double cell = std::cbrt(spacing[0] * spacing[1] * (ob->GetDimension() == 3 ? spacing[2] : 1.0));
+  const double cell =
+    std::cbrt(spacing[0] * spacing[1] * (ob->GetDimension() == 3 ? spacing[2] : 1.0));
   // Tables of colour (8 bits, as the records keep it) and opacity over each component's
   // scalar range, with prefix sums of the opacity for averages over a range of scalars.
   std::vector<std::uint8_t> colorTable[MaximumComponents];
@@ -325,7 +327,8 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
       const int k0 = index(c, s - 0.5 * g * cell), k1 = index(c, s + 0.5 * g * cell);
       if (k1 > k0 && std::isfinite(g))
       {
-        const double sum = opacitySum[c][static_cast<size_t>(k1 + 1)] - opacitySum[c][static_cast<size_t>(k0)];
+        const double sum =
+          opacitySum[c][static_cast<size_t>(k1 + 1)] - opacitySum[c][static_cast<size_t>(k0)];
         a = sum / (k1 - k0 + 1);
         const int k = index(c, s);
         for (int j = 0; j < 3; ++j)
@@ -476,7 +479,8 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   ob->GetGrid(input.BaseGrid);
   input.NumberOfBricks = ob->GetNumberOfBricks();
   input.BrickKeys = reinterpret_cast<const std::int64_t*>(ob->GetBrickKeysArray()->GetPointer(0));
-  input.BrickStarts = reinterpret_cast<const std::int64_t*>(ob->GetBrickStartsArray()->GetPointer(0));
+  input.BrickStarts =
+    reinterpret_cast<const std::int64_t*>(ob->GetBrickStartsArray()->GetPointer(0));
   input.LocalIndex = ob->GetLocalIndexArray()->GetPointer(0);
   vtkDataArray* offsets = ob->GetOffsetsArray();
   if (auto* a8 = vtkUnsignedCharArray::SafeDownCast(offsets))

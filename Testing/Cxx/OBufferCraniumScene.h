@@ -103,7 +103,8 @@ inline void SurfaceFunctions(
 }
 
 /// A volume drawn by `mapper` with `property` in `renderer`.
-inline void AddVolume(vtkRenderer* renderer, vtkAbstractVolumeMapper* mapper, vtkVolumeProperty* property)
+inline void AddVolume(
+  vtkRenderer* renderer, vtkAbstractVolumeMapper* mapper, vtkVolumeProperty* property)
 {
   vtkNew<vtkVolume> volume;
   volume->SetMapper(mapper);

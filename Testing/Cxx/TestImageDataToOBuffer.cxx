@@ -101,7 +101,8 @@ Result Execute(vtkImageDataToOBuffer* filter)
 }
 
 /// The image's gradient by vtkImageGradient (3D, boundaries handled), of one component.
-vtkSmartPointer<vtkImageData> Gradient(vtkImageData* image, int component, const int* slab = nullptr)
+vtkSmartPointer<vtkImageData> Gradient(
+  vtkImageData* image, int component, const int* slab = nullptr)
 {
   vtkNew<vtkImageExtractComponents> extract;
   extract->SetInputData(image);
@@ -226,7 +227,8 @@ void CheckVolume(vtkImageData* image, vtkOBuffer* ob, const Keep& keep, const Ch
           << pairs[0][a]->GetName() << " at sample " << s;
       }
     }
-    if (!gradient || (opt.GradientSlab && (idx[2] < opt.GradientSlab[0] || idx[2] > opt.GradientSlab[1])))
+    if (!gradient ||
+      (opt.GradientSlab && (idx[2] < opt.GradientSlab[0] || idx[2] > opt.GradientSlab[1])))
     {
       continue;
     }
@@ -528,7 +530,8 @@ TEST(ImageDataToOBuffer, GradientOfLinearField)
     double g[3];
     for (int d = 0; d < 3; ++d)
     {
-      idx[d] = static_cast<int>(std::lround((x[d] - image->GetOrigin()[d]) / image->GetSpacing()[d]));
+      idx[d] =
+        static_cast<int>(std::lround((x[d] - image->GetOrigin()[d]) / image->GetSpacing()[d]));
     }
     for (int d = 0; d < 3; ++d)
     {
@@ -647,7 +650,8 @@ TEST(ImageDataToOBuffer, RequestedGrids)
         tooth->TransformIndexToPhysicalPoint(i, j, k, x);
         std::int64_t ijk[3];
         ASSERT_TRUE(grid.Locate(x, ijk, offset));
-        const std::int64_t key = ijk[0] + grid.Dimensions[0] * (ijk[1] + grid.Dimensions[1] * ijk[2]);
+        const std::int64_t key =
+          ijk[0] + grid.Dimensions[0] * (ijk[1] + grid.Dimensions[1] * ijk[2]);
         // Nearest as the O-buffer measures it: by the decoded (quantized) offsets.
         double d2 = 0.0;
         for (double& u : offset)
@@ -671,7 +675,8 @@ TEST(ImageDataToOBuffer, RequestedGrids)
   {
     int ijk[3];
     r.OB->GetSampleGridPoint(s, ijk);
-    const std::int64_t key = ijk[0] + grid.Dimensions[0] * (ijk[1] + grid.Dimensions[1] * static_cast<std::int64_t>(ijk[2]));
+    const std::int64_t key = ijk[0] +
+      grid.Dimensions[0] * (ijk[1] + grid.Dimensions[1] * static_cast<std::int64_t>(ijk[2]));
     const auto it = nearest.find(key);
     ASSERT_NE(it, nearest.end());
     double x[3], voxel[3];
@@ -753,7 +758,8 @@ TEST(ImageDataToOBuffer, DirectionMatrix)
   for (vtkIdType p = 0; p < image->GetNumberOfPoints(); ++p)
   {
     double x[3];
-    const int i = static_cast<int>(p % 6), j = static_cast<int>((p / 6) % 5), k = static_cast<int>(p / 30);
+    const int i = static_cast<int>(p % 6), j = static_cast<int>((p / 6) % 5),
+              k = static_cast<int>(p / 30);
     image->TransformIndexToPhysicalPoint(i, j, k, x);
     image->GetPointData()->GetScalars()->SetComponent(p, 0, vtkMath::Dot(a, x));
   }
@@ -795,7 +801,8 @@ TEST(ImageDataToOBuffer, DirectionMatrix)
     r.OB->GetSamplePosition(s, x);
     const vtkIdType v = locator->FindClosestPointWithinRadius(1.0, x, d2);
     ASSERT_LE(std::sqrt(d2), bound);
-    const int i = static_cast<int>(v % 6), j = static_cast<int>((v / 6) % 5), k = static_cast<int>(v / 30);
+    const int i = static_cast<int>(v % 6), j = static_cast<int>((v / 6) % 5),
+              k = static_cast<int>(v / 30);
     if (i == 0 || i == 5 || j == 0 || j == 4 || k == 0 || k == 3)
     {
       continue;
@@ -894,7 +901,8 @@ TEST(ImageDataToOBuffer, BadInputIsAClearErrorWithNoOutput)
     Result r = Execute(filter);
     EXPECT_GT(r.Errors, 0) << word;
     EXPECT_EQ(r.OB->GetNumberOfSamples(), 0) << word;
-    EXPECT_NE(r.LastError.find(word), std::string::npos) << "'" << word << "' not in: " << r.LastError;
+    EXPECT_NE(r.LastError.find(word), std::string::npos)
+      << "'" << word << "' not in: " << r.LastError;
   };
   auto good = Synthetic(VTK_SHORT);
   {
@@ -1357,9 +1365,10 @@ TEST(ImageDataToOBuffer, BunnyScan)
   EXPECT_LE(errors.first, quantization) << "grid units";
   EXPECT_LE(worst, 0.05) << "grid units";
   std::cout << "  bun000: " << r.OB->GetNumberOfSamples() << " samples, "
-            << filter->GetNumberOfTriangles() << " triangles, " << filter->GetNumberOfBrokenTriangles()
- << " broken, sample->mesh mean " << errors.first << ", max " << worst << " cells, footprints " << rebuilt.Hx
-            << " x " << rebuilt.Hy << " m\n";
+            << filter->GetNumberOfTriangles() << " triangles, "
+            << filter->GetNumberOfBrokenTriangles() << " broken, sample->mesh mean " << errors.first
+            << ", max " << worst << " cells, footprints " << rebuilt.Hx << " x " << rebuilt.Hy
+            << " m\n";
   // Silhouettes: every point of a kept triangle is within L/sqrt(3) of a vertex, L its longest
   // edge, at most k footprints of a diagonal.
   const double h = r.OB->GetSpacing()[0];
@@ -1460,7 +1469,8 @@ TEST(ImageDataToOBuffer, BadDepthImages)
     Result r = Execute(filter);
     EXPECT_GT(r.Errors, 0) << word;
     EXPECT_EQ(r.OB->GetNumberOfSamples(), 0) << word;
-    EXPECT_NE(r.LastError.find(word), std::string::npos) << "'" << word << "' not in: " << r.LastError;
+    EXPECT_NE(r.LastError.find(word), std::string::npos)
+      << "'" << word << "' not in: " << r.LastError;
   };
   {
     vtkNew<vtkImageDataToOBuffer> filter;

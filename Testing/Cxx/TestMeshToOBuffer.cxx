@@ -137,7 +137,8 @@ Errors Measure(vtkOBuffer* ob, vtkPolyData* mesh, int perEdge = 6)
           x[k] = w * p[0][k] + u * p[1][k] + v * p[2][k];
         }
         const vtkIdType nearest = points->FindClosestPoint(x);
-        const double d = std::sqrt(vtkMath::Distance2BetweenPoints(x, samples->GetPoint(nearest))) / h;
+        const double d =
+          std::sqrt(vtkMath::Distance2BetweenPoints(x, samples->GetPoint(nearest))) / h;
         e.CoverageMean += d;
         e.CoverageMax = std::max(e.CoverageMax, d);
         ++count;

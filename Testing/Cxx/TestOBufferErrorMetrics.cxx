@@ -183,9 +183,10 @@ double Dist(const P3& a, const P3& b)
 /// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
 P3 ClosestPointOnTriangle(const P3& p, const P3& a, const P3& b, const P3& c)
 {
-  auto at = [&](double v, double w) {
-    return P3{ a[0] + v * (b[0] - a[0]) + w * (c[0] - a[0]), a[1] + v * (b[1] - a[1]) + w * (c[1] - a[1]),
-      a[2] + v * (b[2] - a[2]) + w * (c[2] - a[2]) };
+  auto at = [&](double v, double w)
+  {
+    return P3{ a[0] + v * (b[0] - a[0]) + w * (c[0] - a[0]),
+      a[1] + v * (b[1] - a[1]) + w * (c[1] - a[1]), a[2] + v * (b[2] - a[2]) + w * (c[2] - a[2]) };
   };
   const P3 ab = Sub(b, a), ac = Sub(c, a), ap = Sub(p, a);
   const double d1 = Dot(ab, ap), d2 = Dot(ac, ap);
@@ -384,7 +385,8 @@ struct ObliquePlane
   {
     double in[3] = { s, t, 0 }, out[3];
     this->T->TransformPoint(in, out);
-    return { out[0] + h * this->Normal[0], out[1] + h * this->Normal[1], out[2] + h * this->Normal[2] };
+    return { out[0] + h * this->Normal[0], out[1] + h * this->Normal[1],
+      out[2] + h * this->Normal[2] };
   }
 };
 
@@ -730,7 +732,8 @@ TEST(OBufferErrorMetrics, PointsOfAMeshAreWithinTheQuantizationBound)
     // Every point of a triangle is within (its longest edge) / sqrt(3) of one of its vertices
     // (the circumradius of an acute triangle, at most half the longest edge otherwise), and
     // every vertex is within the quantization bound of a sample.
-    EXPECT_LE(m.M2S[2], longest / convert->GetOBufferOutput()->GetSpacing()[0] / std::sqrt(3.0) + bound);
+    EXPECT_LE(
+      m.M2S[2], longest / convert->GetOBufferOutput()->GetSpacing()[0] / std::sqrt(3.0) + bound);
     EXPECT_GT(m.M2S[2], 0.25);
   }
 }
@@ -747,12 +750,14 @@ TEST(OBufferErrorMetrics, SameResultsOnOneAndTwoThreads)
   convert->Update();
   Metrics one, two;
   int threads = 0;
-  vtkSMPTools::LocalScope(vtkSMPTools::Config{ 1 }, [&]() { one = Measure(convert->GetOutput(), bunny); });
+  vtkSMPTools::LocalScope(
+    vtkSMPTools::Config{ 1 }, [&]() { one = Measure(convert->GetOutput(), bunny); });
   vtkSMPTools::LocalScope(vtkSMPTools::Config{ 2 }, [&]() {
     threads = vtkSMPTools::GetEstimatedNumberOfThreads();
     two = Measure(convert->GetOutput(), bunny);
   });
-  EXPECT_EQ(threads, 2) << "the two-thread run was not threaded (backend " << vtkSMPTools::GetBackend() << ")";
+  EXPECT_EQ(threads, 2) << "the two-thread run was not threaded (backend "
+                        << vtkSMPTools::GetBackend() << ")";
   ASSERT_EQ(one.Errors, 0) << one.LastError;
   ASSERT_EQ(two.Errors, 0) << two.LastError;
   for (int c = 0; c < 3; ++c)
@@ -780,8 +785,11 @@ TEST(OBufferErrorMetrics, BadInputIsAClearErrorWithNoOutput)
 {
   auto sphere = Sphere(1.0, 8, 8);
   const double spacing[3] = { 0.1, 0.1, 0.1 };
-  auto ob = BuildOBuffer({ { 1, 0, 0 }, { 0, 1, 0 } }, { 0, 0 }, spacing, { -2, -2, -2 }, { 2, 2, 2 }, 8);
-  auto expectError = [&](vtkPolyData* input, vtkPolyData* mesh, const char* words, double density = 16) {
+  auto ob =
+    BuildOBuffer({ { 1, 0, 0 }, { 0, 1, 0 } }, { 0, 0 }, spacing, { -2, -2, -2 }, { 2, 2, 2 }, 8);
+  auto expectError =
+    [&](vtkPolyData* input, vtkPolyData* mesh, const char* words, double density = 16)
+  {
     const Metrics m = Measure(input, mesh, density);
     EXPECT_GT(m.Errors, 0) << words;
     EXPECT_NE(m.LastError.find(words), std::string::npos) << m.LastError;

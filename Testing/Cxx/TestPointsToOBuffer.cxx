@@ -192,7 +192,8 @@ TEST(PointsToOBuffer, SameResultOnOneAndTwoThreads)
   vtkSMPTools::LocalScope(vtkSMPTools::Config{ 2 },
     [&]() { Convert(scan, two, vtkPolyDataToOBuffer::UNIFORM, 512, 8); });
   ASSERT_EQ(one->GetNumberOfSamples(), two->GetNumberOfSamples());
-  for (const char* name : { vtkOBuffer::OffsetsArrayName(), vtkOBuffer::LocalIndexArrayName(), "InputId" })
+  for (const char* name :
+    { vtkOBuffer::OffsetsArrayName(), vtkOBuffer::LocalIndexArrayName(), "InputId" })
   {
     vtkDataArray* a = one->GetPointData()->GetArray(name);
     vtkDataArray* b = two->GetPointData()->GetArray(name);

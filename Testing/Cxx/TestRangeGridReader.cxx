@@ -175,7 +175,8 @@ TEST(RangeGridReader, Bun000MatchesPLYReader)
     ASSERT_EQ(x[2], y[2]) << p;
   }
   EXPECT_EQ(next, 40256);
-  vtkDataArray* pose = vtkDataArray::SafeDownCast(image->GetFieldData()->GetAbstractArray("ScanToWorld"));
+  vtkDataArray* pose =
+    vtkDataArray::SafeDownCast(image->GetFieldData()->GetAbstractArray("ScanToWorld"));
   ASSERT_NE(pose, nullptr);
   ASSERT_EQ(pose->GetNumberOfComponents(), 16);
   for (int i = 0; i < 16; ++i)
@@ -384,7 +385,8 @@ TEST(RangeGridReader, BadFilesAreClearErrors)
   const std::string bun = ReadBytes(Scans + "bun000.ply");
   std::vector<Case> cases = {
     { "ascii", replaced("binary_little_endian", "ascii"), "ascii", true },
-    { "bigendian", replaced("binary_little_endian", "binary_big_endian"), "binary_big_endian", true },
+    { "bigendian", replaced("binary_little_endian", "binary_big_endian"), "binary_big_endian",
+      true },
     { "version", replaced("1.0", "2.0"), "version", true },
     { "magic", "plx\n" + good.substr(4), "magic", true },
     { "truncated", bun.substr(0, bun.size() / 2), "truncated", false },

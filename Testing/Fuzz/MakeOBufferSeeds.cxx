@@ -72,7 +72,8 @@ int main(int argc, char* argv[])
       }
       else
       {
-        std::printf("%s%s: refused: %s\n", argv[i], fixed ? " (fixup)" : "", read.LastError.c_str());
+        std::printf(
+          "%s%s: refused: %s\n", argv[i], fixed ? " (fixup)" : "", read.LastError.c_str());
       }
     }
     return 0;
@@ -98,7 +99,8 @@ int main(int argc, char* argv[])
           spec.Attributes = attributes != 0;
           spec.Nonuniform = nonuniform != 0;
           spec.Samples = 24;
-          spec.Seed = static_cast<unsigned>(100 * dimension + 10 * bits + 2 * attributes + nonuniform);
+          spec.Seed =
+            static_cast<unsigned>(100 * dimension + 10 * bits + 2 * attributes + nonuniform);
           vtkSmartPointer<vtkOBuffer> ob = obuffer_test::MakeOBuffer(spec);
           for (int level : { 0, 6 })
           {
@@ -121,7 +123,8 @@ int main(int argc, char* argv[])
     {
       vtkSmartPointer<vtkOBuffer> empty = obuffer_test::MakeEmptyOBuffer(dimension, bits);
       const std::string bytes = empty ? obuffer_test::WriteToString(empty, 0) : "";
-      const std::string name = std::to_string(dimension) + "d_bits" + std::to_string(bits) + "_empty";
+      const std::string name =
+        std::to_string(dimension) + "d_bits" + std::to_string(bits) + "_empty";
       if (bytes.empty() || !SaveBoth(directory, name, bytes))
       {
         std::fprintf(stderr, "cannot make seed %s\n", name.c_str());

@@ -285,7 +285,8 @@ TEST(OBufferFiles, RealScanRoundTripsThroughAFile)
 
   // The file holds exactly what the in-memory writer makes, and rewriting it reproduces it.
   std::ifstream file(path, std::ios::binary);
-  const std::string onDisk((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const std::string onDisk(
+    (std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   EXPECT_EQ(onDisk, WriteToString(ob, 6));
   EXPECT_EQ(WriteToString(reader->GetOBufferOutput(), 6), onDisk);
   std::remove(path.c_str());
@@ -439,7 +440,10 @@ public:
     EXPECT_TRUE(Attribute::Parse(this->Payload("ATTR", nth), a));
     return a;
   }
-  Image& SetAttribute(int nth, const Attribute& a) { return this->SetPayload("ATTR", a.Build(), nth); }
+  Image& SetAttribute(int nth, const Attribute& a)
+  {
+    return this->SetPayload("ATTR", a.Build(), nth);
+  }
 
   std::uint64_t U64(size_t at) const { return GetU64At(this->Bytes, at); }
   std::uint32_t U32(size_t at) const { return GetU32At(this->Bytes, at); }
@@ -771,7 +775,8 @@ TEST_P(Corrupt, BadSpacingOrOrigin)
     EXPECT_TRUE(Refused(this->Base().SetF64(header::Origin + 8 * axis, 2e299).Bytes, "box"))
       << "axis " << axis;
     // Large but inside: read, and VTK's bounds hold every sample.
-    const ReadResult large = ReadFromString(this->Base().SetF64(header::Origin + 8 * axis, -1e298).Bytes);
+    const ReadResult large =
+      ReadFromString(this->Base().SetF64(header::Origin + 8 * axis, -1e298).Bytes);
     EXPECT_EQ(large.LastError, "") << "axis " << axis;
     if (large.LastError.empty())
     {
@@ -840,7 +845,8 @@ TEST_P(Corrupt, ZlibBombAndBadStreams)
   std::vector<unsigned char> zeros(std::size_t(64) << 20, 0);
   uLongf bound = compressBound(static_cast<uLong>(zeros.size()));
   std::vector<unsigned char> bomb(bound);
-  ASSERT_EQ(compress2(bomb.data(), &bound, zeros.data(), static_cast<uLong>(zeros.size()), 9), Z_OK);
+  ASSERT_EQ(
+    compress2(bomb.data(), &bound, zeros.data(), static_cast<uLong>(zeros.size()), 9), Z_OK);
   bomb.resize(bound);
   std::vector<unsigned char>().swap(zeros);
   ASSERT_LT(bomb.size(), std::size_t(1) << 17);
@@ -1016,7 +1022,8 @@ TEST_P(Corrupt, HostileNamesDoNotFloodTheMessage)
   const std::string why = r.message();
   EXPECT_LT(why.size(), 400u);
   EXPECT_TRUE(std::all_of(why.begin(), why.end(),
-    [](char c) { return static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f; }))
+    [](char c)
+    { return static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f; }))
     << why;
 }
 
@@ -1042,7 +1049,8 @@ TEST_P(Corrupt, UnsortedOrInvalidBrickKeys)
 {
   const Buffer keys = this->Base().Payload("BKEY");
   ASSERT_EQ(keys.size(), 8 * this->NB);
-  auto key = [&](const Buffer& k, size_t b) { return static_cast<std::int64_t>(fmt::GetU64(k.data() + 8 * b)); };
+  auto key = [&](const Buffer& k, size_t b)
+  { return static_cast<std::int64_t>(fmt::GetU64(k.data() + 8 * b)); };
   auto withKeys = [&](const std::function<void(Buffer&)>& edit) {
     Buffer k = keys;
     edit(k);
@@ -1052,20 +1060,22 @@ TEST_P(Corrupt, UnsortedOrInvalidBrickKeys)
   EXPECT_TRUE(Refused(withKeys([&](Buffer& k) {
     std::swap_ranges(k.begin(), k.begin() + 8, k.begin() + 8);
   }), "sorted"));
-  EXPECT_TRUE(Refused(withKeys([&](Buffer& k) { fmt::PutU64(k.data() + 8, fmt::GetU64(k.data())); }),
-    "sorted"));
+  EXPECT_TRUE(Refused(
+    withKeys([&](Buffer& k) { fmt::PutU64(k.data() + 8, fmt::GetU64(k.data())); }), "sorted"));
   obuffer::Grid grid;
   this->OB->GetGrid(grid);
   const std::int64_t bricks = grid.NumberOfBricks();
   ASSERT_LT(key(keys, this->NB - 1), bricks);
-  for (std::int64_t k : { bricks, bricks + 1, std::int64_t(-1), std::numeric_limits<std::int64_t>::min(),
-         std::numeric_limits<std::int64_t>::max() })
+  for (std::int64_t k : { bricks, bricks + 1, std::int64_t(-1),
+         std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max() })
   {
     EXPECT_TRUE(Refused(withKeys([&](Buffer& kk) {
       fmt::PutU64(kk.data() + 8 * (this->NB - 1), static_cast<std::uint64_t>(k));
     }), "brick")) << k;
-    EXPECT_TRUE(Refused(withKeys([&](Buffer& kk) { fmt::PutU64(kk.data(), static_cast<std::uint64_t>(k)); }),
-      "brick")) << k;
+    EXPECT_TRUE(
+      Refused(withKeys([&](Buffer& kk) { fmt::PutU64(kk.data(), static_cast<std::uint64_t>(k)); }),
+        "brick"))
+      << k;
   }
 }
 
@@ -1092,7 +1102,8 @@ TEST_P(Corrupt, LocalIndexOutsideTheGridOrUnsorted)
   ASSERT_EQ(this->OB->GetBrickKeysArray()->GetValue(static_cast<vtkIdType>(this->NB - 1)),
     grid.NumberOfBricks() - 1);
   ASSERT_NE(grid.Dimensions[0] % 16, 0);
-  EXPECT_TRUE(Refused(withLocal([&](std::vector<std::uint32_t>& v) { v.back() = 4095; }), "outside"));
+  EXPECT_TRUE(
+    Refused(withLocal([&](std::vector<std::uint32_t>& v) { v.back() = 4095; }), "outside"));
   // Not sorted inside a brick.
   vtkIdType range[2];
   this->OB->GetBrickSampleRange(0, range);
@@ -1117,8 +1128,8 @@ TEST_P(Corrupt, LocalIndexOutsideTheGridOrUnsorted)
   Buffer longer = packed;
   longer.push_back(0);
   EXPECT_TRUE(Refused(this->Base().SetPayload("LOCI", longer).Bytes, "size"));
-  EXPECT_TRUE(Refused(this->Base().SetPayload("LOCI", Buffer(packed.begin(), packed.end() - 1)).Bytes,
-    "size"));
+  EXPECT_TRUE(Refused(
+    this->Base().SetPayload("LOCI", Buffer(packed.begin(), packed.end() - 1)).Bytes, "size"));
 }
 
 TEST_P(Corrupt, OffsetsBeyondTheirBits)
@@ -1172,7 +1183,8 @@ TEST_P(Corrupt, OffsetsBeyondTheirBits)
     {
       Buffer bad = floats;
       std::memcpy(bad.data() + at, &o, 4);
-      EXPECT_TRUE(Refused(Image(image).SetPayload("OFFS", bad).Bytes, "offset")) << o << " at " << at;
+      EXPECT_TRUE(Refused(Image(image).SetPayload("OFFS", bad).Bytes, "offset"))
+        << o << " at " << at;
     }
   }
 }
@@ -1274,7 +1286,8 @@ TEST(OBufferFiles, CommittedCorruptFilesAreRefused)
   for (const std::string& name : names)
   {
     std::ifstream file(std::string(OBUFFER_CORRUPT_DIR) + "/" + name, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    const std::string bytes(
+      (std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
     ASSERT_LT(bytes.size(), std::size_t(64) << 10) << name << ": crashers are kept small";
     EXPECT_TRUE(Refused(bytes)) << name;
     // Through a file as well.
