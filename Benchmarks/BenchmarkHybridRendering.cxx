@@ -22,10 +22,12 @@
  *                  dual depth peeling for volumes and the bone as a translucent actor (reference).
  *  4 surface:      a surface-only O-buffer of about 1M samples (stanford-bunny.obj subdivided
  *                  twice, 1,111,216 triangles, uniform at 512^3, 8 bits). Ours;
- * vtkPointGaussianMapper on the decoded sample positions (splat radius = our disk, opaque). 5 lut:
- * lookup-table warping on and off, on case 1 and case 4. 6 skipping:     the whole CT converted (no
- * voxel dropped), a transfer function whose opacity is zero below the 90th percentile of the voxel
- * values (90 % transparent); transparent-brick skipping on and off.
+ *                  vtkPointGaussianMapper on the decoded sample positions (splat radius = our
+ *                  disk, opaque).
+ *  5 lut:          lookup-table warping on and off, on case 1 and case 4.
+ *  6 skipping:     the whole CT converted (no voxel dropped), a transfer function whose opacity
+ *                  is zero below the 90th percentile of the voxel values (90 % transparent);
+ *                  transparent-brick skipping on and off.
  */
 #include "vtkActor.h"
 #include "vtkCamera.h"
@@ -136,6 +138,26 @@ struct Timing
   std::string Extra;           // more JSON members, each ", \"k\": v"
 };
 
+double Median(std::vector<double> values)
+{
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+/// The median and minimum of the frames, printed.
+void Summarize(Timing& t)
+{
+  t.Median = Median(t.Frames);
+  t.Min = *std::min_element(t.Frames.begin(), t.Frames.end());
+  std::cerr << "  " << t.Method << ": median " << t.Median << " s";
+  if (!t.SplatFrames.empty())
+  {
+    std::cerr << " (splatting " << Median(t.SplatFrames) << " s)";
+  }
+  std::cerr << "\n";
+}
+
 /// A warm-up orbit, then the timed one; the first view's image kept.
 Timing Orbit(const std::string& method, Scene& scene, vtkOBufferVolumeMapper* ours = nullptr)
 {
@@ -163,16 +185,7 @@ Timing Orbit(const std::string& method, Scene& scene, vtkOBufferVolumeMapper* ou
       t.SplatFrames.push_back(ours->GetLastSplatTime());
     }
   }
-  std::vector<double> sorted = t.Frames;
-  std::sort(sorted.begin(), sorted.end());
-  t.Median = Views % 2 ? sorted[Views / 2] : 0.5 * (sorted[Views / 2 - 1] + sorted[Views / 2]);
-  t.Min = sorted.front();
-  std::cerr << "  " << method << ": median " << t.Median << " s";
-  if (ours != nullptr)
-  {
-    std::cerr << " (splatting " << ours->GetLastSplatTime() << " s in the last)";
-  }
-  std::cerr << "\n";
+  Summarize(t);
   return t;
 }
 
@@ -265,6 +278,61 @@ struct Ours
     t.Extra = Stats(this->Mapper);
     return t;
   }
+  /**
+   * One switch of the mapper timed on and off in turns, view by view: a warm-up orbit of
+   * both, then each view with the switch on and then off. The VM's speed drifts by up to 1.5x
+   * within minutes; timed in turns, the drift falls on both alike. The off timing carries
+   * "paired_ratio", the median over the views of off / on.
+   */
+  std::pair<Timing, Timing> InTurns(const std::string& onMethod, const std::string& offMethod,
+    const std::function<void(bool)>& set)
+  {
+    Timing t[2]; // [0]: off, [1]: on
+    t[1].Method = onMethod;
+    t[0].Method = offMethod;
+    for (int pass = 0; pass < 2; ++pass)
+    {
+      for (int v = 0; v < Views; ++v)
+      {
+        for (int state = 1; state >= 0; --state)
+        {
+          set(state == 1);
+          this->View.View(v);
+          const auto start = std::chrono::steady_clock::now();
+          this->View.Window->Render();
+          this->View.Window->WaitForCompletion();
+          const double frame = Seconds(start);
+          Timing& timing = t[state];
+          if (pass == 0)
+          {
+            if (v == 0)
+            {
+              timing.FirstView = this->View.Pixels();
+            }
+            continue;
+          }
+          timing.Frames.push_back(frame);
+          timing.SplatFrames.push_back(this->Mapper->GetLastSplatTime());
+          if (v == Views - 1)
+          {
+            timing.Extra = Stats(this->Mapper);
+          }
+        }
+      }
+    }
+    std::vector<double> ratios;
+    for (int v = 0; v < Views; ++v)
+    {
+      ratios.push_back(t[0].Frames[static_cast<size_t>(v)] / t[1].Frames[static_cast<size_t>(v)]);
+    }
+    std::ostringstream ratio;
+    ratio << ", \"paired_ratio\": " << Median(ratios);
+    t[0].Extra += ratio.str();
+    Summarize(t[1]);
+    Summarize(t[0]);
+    set(true);
+    return { t[1], t[0] };
+  }
 };
 } // namespace
 
@@ -327,10 +395,11 @@ int main(int argc, char* argv[])
     gpu(g);
     Timing gTiming = Orbit("gpu_ray_cast", g);
     Ours ours(bounds, ctObuffer, ctProperty, {});
-    Timing o = ours.Run("obuffer_splats");
-    lutCtOn = o;
-    ours.Mapper->UseLookupTableWarpingOff();
-    lutCtOff = ours.Run("obuffer_splats_no_lut");
+    auto lut = ours.InTurns("obuffer_splats", "obuffer_splats_no_lut",
+      [&](bool on) { ours.Mapper->SetUseLookupTableWarping(on); });
+    Timing o = lut.first;
+    lutCtOn = lut.first;
+    lutCtOff = lut.second;
     for (Timing* t : { &ref, &fpTiming, &gTiming, &o })
     {
       t->PsnrToReference = Psnr(t->FirstView, ref.FirstView);
@@ -435,10 +504,11 @@ int main(int argc, char* argv[])
     SurfaceFunctions(property, 0, 0.9, 0.8, 0.6, 1.0);
     property->ShadeOn();
     Ours ours(sb, surface, property, { 0 });
-    Timing o = ours.Run("obuffer_splats");
-    lutSurfaceOn = o;
-    ours.Mapper->UseLookupTableWarpingOff();
-    lutSurfaceOff = ours.Run("obuffer_splats_no_lut");
+    auto lut = ours.InTurns("obuffer_splats", "obuffer_splats_no_lut",
+      [&](bool on) { ours.Mapper->SetUseLookupTableWarping(on); });
+    Timing o = lut.first;
+    lutSurfaceOn = lut.first;
+    lutSurfaceOff = lut.second;
 
     vtkNew<vtkOBufferToPolyData> decode;
     decode->SetInputData(surface);
@@ -508,10 +578,9 @@ int main(int argc, char* argv[])
          << " % of the voxels transparent";
     c.Note = note.str();
     Ours ours(bounds, all, property, {});
-    Timing on = ours.Run("skipping_on");
-    ours.Mapper->SkipTransparentBricksOff();
-    Timing off = ours.Run("skipping_off");
-    c.Methods = { on, off };
+    auto skipping = ours.InTurns("skipping_on", "skipping_off",
+      [&](bool on) { ours.Mapper->SetSkipTransparentBricks(on); });
+    c.Methods = { skipping.first, skipping.second };
     cases.push_back(c);
   }
 
