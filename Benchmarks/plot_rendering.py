@@ -94,7 +94,13 @@ for c in data["cases"]:
 
 
 def ratio(a, b):
-    return "%.2f" % (a["median_s"] / b["median_s"]) if a and b else "n/a"
+    """Of medians; for a switch timed in turns (a carries "paired_ratio"), that one too."""
+    if not (a and b):
+        return "n/a"
+    text = "%.2f" % (a["median_s"] / b["median_s"])
+    if "paired_ratio" in a:
+        text += " (paired %.2f)" % a["paired_ratio"]
+    return text
 
 
 lines += ["", "| ratio | value | target |", "|---|---:|---|"]
