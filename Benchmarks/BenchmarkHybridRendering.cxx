@@ -158,35 +158,83 @@ void Summarize(Timing& t)
   std::cerr << "\n";
 }
 
+std::string Stats(vtkOBufferVolumeMapper* m)
+{
+  std::ostringstream o;
+  o << ", \"bricks\": " << m->GetLastNumberOfBricks()
+    << ", \"bricks_transparent\": " << m->GetLastBricksTransparent()
+    << ", \"bricks_culled\": " << m->GetLastBricksCulled()
+    << ", \"bricks_occluded\": " << m->GetLastBricksOccluded()
+    << ", \"rows_skipped\": " << m->GetLastRowsSkipped()
+    << ", \"samples_warped\": " << m->GetLastSamplesWarped()
+    << ", \"samples_splatted\": " << m->GetLastSamplesSplatted();
+  return o.str();
+}
+
+/// One way of rendering a scene, timed: its method's name, and what sets the scene up for it
+/// (nothing: as it is).
+using State = std::pair<std::string, std::function<void()>>;
+
+/**
+ * A warm-up orbit, then the timed one, each view rendered once per state in turn, so that the
+ * VM's drift (frame times move by up to 1.5x within minutes) falls on every state alike; the
+ * first view's image of each state kept. With `ours`, the splatting part of each frame and the
+ * mapper's statistics of the last view too.
+ */
+std::vector<Timing> OrbitInTurns(
+  Scene& scene, const std::vector<State>& states, vtkOBufferVolumeMapper* ours)
+{
+  std::vector<Timing> t(states.size());
+  for (size_t s = 0; s < states.size(); ++s)
+  {
+    t[s].Method = states[s].first;
+  }
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    for (int v = 0; v < Views; ++v)
+    {
+      for (size_t s = 0; s < states.size(); ++s)
+      {
+        if (states[s].second)
+        {
+          states[s].second();
+        }
+        scene.View(v);
+        const auto start = std::chrono::steady_clock::now();
+        scene.Window->Render();
+        scene.Window->WaitForCompletion();
+        const double frame = Seconds(start);
+        if (pass == 0)
+        {
+          if (v == 0)
+          {
+            t[s].FirstView = scene.Pixels();
+          }
+          continue;
+        }
+        t[s].Frames.push_back(frame);
+        if (ours)
+        {
+          t[s].SplatFrames.push_back(ours->GetLastSplatTime());
+          if (v == Views - 1)
+          {
+            t[s].Extra = Stats(ours);
+          }
+        }
+      }
+    }
+  }
+  for (Timing& timing : t)
+  {
+    Summarize(timing);
+  }
+  return t;
+}
+
 /// A warm-up orbit, then the timed one; the first view's image kept.
 Timing Orbit(const std::string& method, Scene& scene, vtkOBufferVolumeMapper* ours = nullptr)
 {
-  Timing t;
-  t.Method = method;
-  for (int v = 0; v < Views; ++v)
-  {
-    scene.View(v);
-    scene.Window->Render();
-    scene.Window->WaitForCompletion();
-    if (v == 0)
-    {
-      t.FirstView = scene.Pixels();
-    }
-  }
-  for (int v = 0; v < Views; ++v)
-  {
-    scene.View(v);
-    const auto start = std::chrono::steady_clock::now();
-    scene.Window->Render();
-    scene.Window->WaitForCompletion();
-    t.Frames.push_back(Seconds(start));
-    if (ours)
-    {
-      t.SplatFrames.push_back(ours->GetLastSplatTime());
-    }
-  }
-  Summarize(t);
-  return t;
+  return OrbitInTurns(scene, { State(method, nullptr) }, ours).front();
 }
 
 std::string Json(const Timing& t)
@@ -210,19 +258,6 @@ std::string Json(const Timing& t)
     o << ", \"psnr_db\": " << t.PsnrToReference;
   }
   o << t.Extra << "}";
-  return o.str();
-}
-
-std::string Stats(vtkOBufferVolumeMapper* m)
-{
-  std::ostringstream o;
-  o << ", \"bricks\": " << m->GetLastNumberOfBricks()
-    << ", \"bricks_transparent\": " << m->GetLastBricksTransparent()
-    << ", \"bricks_culled\": " << m->GetLastBricksCulled()
-    << ", \"bricks_occluded\": " << m->GetLastBricksOccluded()
-    << ", \"rows_skipped\": " << m->GetLastRowsSkipped()
-    << ", \"samples_warped\": " << m->GetLastSamplesWarped()
-    << ", \"samples_splatted\": " << m->GetLastSamplesSplatted();
   return o.str();
 }
 
@@ -272,66 +307,25 @@ struct Ours
     , Mapper(obuffer_scene::AddSplats(this->View.Renderer, ob, property, surfaces))
   {
   }
-  Timing Run(const std::string& method)
-  {
-    Timing t = Orbit(method, this->View, this->Mapper);
-    t.Extra = Stats(this->Mapper);
-    return t;
-  }
-  /**
-   * One switch of the mapper timed on and off in turns, view by view: a warm-up orbit of
-   * both, then each view with the switch on and then off. The VM's speed drifts by up to 1.5x
-   * within minutes; timed in turns, the drift falls on both alike. The off timing carries
-   * "paired_ratio", the median over the views of off / on.
-   */
+  Timing Run(const std::string& method) { return Orbit(method, this->View, this->Mapper); }
+  /// One switch of the mapper timed on and off in turns (OrbitInTurns); the off timing carries
+  /// "paired_ratio", the median over the views of off / on. The switch is left on.
   std::pair<Timing, Timing> InTurns(const std::string& onMethod, const std::string& offMethod,
     const std::function<void(bool)>& set)
   {
-    Timing t[2]; // [0]: off, [1]: on
-    t[1].Method = onMethod;
-    t[0].Method = offMethod;
-    for (int pass = 0; pass < 2; ++pass)
-    {
-      for (int v = 0; v < Views; ++v)
-      {
-        for (int state = 1; state >= 0; --state)
-        {
-          set(state == 1);
-          this->View.View(v);
-          const auto start = std::chrono::steady_clock::now();
-          this->View.Window->Render();
-          this->View.Window->WaitForCompletion();
-          const double frame = Seconds(start);
-          Timing& timing = t[state];
-          if (pass == 0)
-          {
-            if (v == 0)
-            {
-              timing.FirstView = this->View.Pixels();
-            }
-            continue;
-          }
-          timing.Frames.push_back(frame);
-          timing.SplatFrames.push_back(this->Mapper->GetLastSplatTime());
-          if (v == Views - 1)
-          {
-            timing.Extra = Stats(this->Mapper);
-          }
-        }
-      }
-    }
+    std::vector<Timing> t = OrbitInTurns(this->View,
+      { State(onMethod, [&]() { set(true); }), State(offMethod, [&]() { set(false); }) },
+      this->Mapper);
     std::vector<double> ratios;
     for (int v = 0; v < Views; ++v)
     {
-      ratios.push_back(t[0].Frames[static_cast<size_t>(v)] / t[1].Frames[static_cast<size_t>(v)]);
+      ratios.push_back(t[1].Frames[static_cast<size_t>(v)] / t[0].Frames[static_cast<size_t>(v)]);
     }
     std::ostringstream ratio;
     ratio << ", \"paired_ratio\": " << Median(ratios);
-    t[0].Extra += ratio.str();
-    Summarize(t[1]);
-    Summarize(t[0]);
+    t[1].Extra += ratio.str();
     set(true);
-    return { t[1], t[0] };
+    return { t[0], t[1] };
   }
 };
 } // namespace
