@@ -682,6 +682,14 @@ bool vtkOBufferBuilder::SetSample(
       return false;
     }
   }
+  this->StoreSample(id, ijk, offset, level);
+  return true;
+}
+
+void vtkOBufferBuilder::StoreSample(
+  vtkIdType id, const std::int64_t ijk[3], const double offset[3], int level)
+{
+  const obuffer::Grid& g = *this->Grid;
   this->Keys[id] = g.SortKey(ijk);
   if (this->MaximumLevel > 0)
   {
@@ -690,19 +698,22 @@ bool vtkOBufferBuilder::SetSample(
       ->SetValue(id, static_cast<unsigned char>(level));
   }
   const size_t base = static_cast<size_t>(id) * g.Dimension;
-  for (int a = 0; a < g.Dimension; ++a)
+  if (g.BitsPerAxis > 0)
   {
-    if (g.BitsPerAxis > 0)
+    const int bits = obuffer::SampleBits(g.BitsPerAxis, level);
+    for (int a = 0; a < g.Dimension; ++a)
     {
-      this->Quantized[base + a] = static_cast<std::uint16_t>(
-        obuffer::QuantizeOffset(offset[a], obuffer::SampleBits(g.BitsPerAxis, level)));
+      this->Quantized[base + a] =
+        static_cast<std::uint16_t>(obuffer::QuantizeOffset(offset[a], bits));
     }
-    else
+  }
+  else
+  {
+    for (int a = 0; a < g.Dimension; ++a)
     {
       this->FloatOffsets[base + a] = obuffer::ClampFloatOffset(offset[a]);
     }
   }
-  return true;
 }
 
 bool vtkOBufferBuilder::SetSample(vtkIdType id, const double x[3])
@@ -714,7 +725,8 @@ bool vtkOBufferBuilder::SetSample(vtkIdType id, const double x[3])
     this->Keys[id] = obuffer::InvalidKey;
     return false;
   }
-  return this->SetSample(id, ijk, offset);
+  this->StoreSample(id, ijk, offset, 0); // Locate's grid point and offset are in range
+  return true;
 }
 
 vtkIdType vtkOBufferBuilder::InsertNextSample(const double x[3])

@@ -125,6 +125,10 @@ protected:
   void SetNumberOfSamplesKeeping(vtkIdType n);
   /// Keep the levels attribute (adaptive O-buffers) as long as the samples.
   void ResizeLevels(vtkIdType n);
+#ifndef __VTK_WRAP__
+  /// SetSample without the checks, for a grid point and offset known to be in range.
+  void StoreSample(vtkIdType id, const std::int64_t ijk[3], const double offset[3], int level);
+#endif
 
   obuffer::Grid* Grid; // owned; a pointer so that the wrapped header needs no OBufferGrid.h
   bool HasGrid = false;
