@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -18,6 +19,7 @@ using Vec4 = std::array<double, 4>;
 /// Per-sample warping adds small table entries to a row origin computed in double, so float
 /// loses nothing that matters on screen even for grids far from the world origin.
 typedef float Float4 __attribute__((vector_size(16)));
+typedef int Int4 __attribute__((vector_size(16)));
 inline Float4 ToFloat4(const Vec4& v)
 {
   return Float4{ static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]),
@@ -209,6 +211,7 @@ public:
     for (int k = 0; k < in.NumberOfMaterials; ++k)
     {
       surfaces = surfaces || in.Materials[k].Surface;
+      this->SurfacesOnly = this->SurfacesOnly && in.Materials[k].Surface;
     }
     if (surfaces)
     {
@@ -816,23 +819,51 @@ public:
       inside ? inv : -1.0f };
   }
 
+  /// The pixels {px0, py0, px1, py1} within `radius` of (sx, sy) along each axis, clipped
+  /// to the image's columns and the rows [y0, y1): the ceil of the low ends and the floor of
+  /// the high ends, all four in one register (this runs for every sample warped). The
+  /// coordinates are first clamped to one pixel outside the clip rectangle, which changes no
+  /// result and keeps the conversion to int in range.
+  Int4 FootprintBox(float sx, float sy, float radius, int y0, int y1) const
+  {
+    const float w = static_cast<float>(this->Cam.Width);
+    const Float4 lo = { -1.0f, static_cast<float>(y0) - 1.0f, -1.0f, static_cast<float>(y0) - 1.0f };
+    const Float4 hi = { w, static_cast<float>(y1), w, static_cast<float>(y1) };
+    Float4 v = Float4{ sx, sy, sx, sy } + Float4{ -radius, -radius, radius, radius };
+    v = v < lo ? lo : v;
+    v = v > hi ? hi : v;
+    const Int4 truncated = __builtin_convertvector(v, Int4);
+    const Float4 back = __builtin_convertvector(truncated, Float4);
+    // A true lane of a comparison is -1.
+    const Int4 ceil = truncated - (v > back);
+    const Int4 floor = truncated + (v < back);
+    Int4 box = __builtin_shufflevector(ceil, floor, 0, 1, 6, 7);
+    const Int4 first = { 0, y0, INT_MIN, INT_MIN };                          // the low ends' max
+    const Int4 last = { INT_MAX, INT_MAX, this->Cam.Width - 1, y1 - 1 }; // the high ends' min
+    box = box < first ? first : box;
+    return box > last ? last : box;
+  }
+
   /// Composite the footprint of sample i, warped to clip coordinates c and the screen
   /// (Project), into rows [y0, y1); returns whether anything was drawn.
   bool Splat(std::int64_t i, const Float4& c, const Float4& screen, int y0, int y1,
     StripState& strip) const
   {
-    const SplatSample& record = this->In.Samples[i];
-    const float alpha = record.Opacity;
     const float inv = screen[3];
     if (!(inv > 0.0f))
     {
       return false; // behind the eye, before the near plane or beyond the far plane
     }
     const float sx = screen[0], sy = screen[1], depth = screen[2];
-    const int m = record.Material;
-    const SplatMaterial& mat = this->In.Materials[m];
+    // With surfaces only, the footprint does not depend on the sample's record, which most
+    // samples of an opaque surface then leave unread (the occlusion test below).
+    bool surface = true;
     float radius, inverseSigma2 = 1.0f, normalization = 1.0f;
-    if (mat.Surface)
+    if (!this->SurfacesOnly)
+    {
+      surface = this->In.Materials[this->In.Samples[i].Material].Surface;
+    }
+    if (surface)
     {
       radius = this->DiskRadius(inv);
     }
@@ -854,10 +885,8 @@ public:
         normalization = std::min(1.0f, cell * cell * (4.0f / (2.0f * 3.14159265f)));
       }
     }
-    const int py0 = std::max(y0, CeilToInt(sy - radius));
-    const int py1 = std::min(y1 - 1, FloorToInt(sy + radius));
-    const int px0 = std::max(0, CeilToInt(sx - radius));
-    const int px1 = std::min(this->Cam.Width - 1, FloorToInt(sx + radius));
+    const Int4 box = this->FootprintBox(sx, sy, radius, y0, y1);
+    const int px0 = box[0], py0 = box[1], px1 = box[2], py1 = box[3];
     if (py0 > py1 || px0 > px1)
     {
       return false;
@@ -865,11 +894,16 @@ public:
     // A small disk over pixels that are all opaque or behind the opaque geometry already (most
     // samples of an opaque surface, several of which fall on each pixel) adds nothing: leave
     // before the colour, shading and shape are worked out.
-    if (mat.Surface && (px1 - px0 + 1) * (py1 - py0 + 1) <= 16 &&
-      !this->AnyOpen(px0, px1, py0, py1, depth))
+    if (surface && (px1 - px0 + 1) * (py1 - py0 + 1) <= 16 &&
+      !(this->Cam.Depth ? this->AnyOpen<true>(px0, px1, py0, py1, depth)
+                        : this->AnyOpen<false>(px0, px1, py0, py1, depth)))
     {
       return false;
     }
+    const SplatSample& record = this->In.Samples[i];
+    const float alpha = record.Opacity;
+    const int m = record.Material;
+    const SplatMaterial& mat = this->In.Materials[m];
     const float scale = 1.0f / SplatSample::NormalScale;
     const float normal[3] = { record.Normal[0] * scale, record.Normal[1] * scale,
       record.Normal[2] * scale };
@@ -951,6 +985,7 @@ public:
 
   /// Whether a pixel of the rectangle can still take colour at this depth (with early
   /// termination; without it, pixels are not marked opaque and this is true).
+  template <bool DepthTest>
   bool AnyOpen(int px0, int px1, int py0, int py1, float depth) const
   {
     const int width = this->Cam.Width;
@@ -958,10 +993,10 @@ public:
     {
       const std::int64_t first = static_cast<std::int64_t>(py) * width;
       const std::uint8_t* opaque = this->PixelOpaque.get() + first;
-      const float* z = this->Cam.Depth ? this->Cam.Depth + first : nullptr;
+      const float* z = DepthTest ? this->Cam.Depth + first : nullptr;
       for (int px = px0; px <= px1; ++px)
       {
-        if (!opaque[px] && !(z && depth >= z[px]))
+        if (!opaque[px] && !(DepthTest && depth >= z[px]))
         {
           return true;
         }
@@ -1126,6 +1161,7 @@ private:
   std::unique_ptr<float[]> LayerDepth;
   std::unique_ptr<std::uint8_t[]> LayerMaterial;
   std::unique_ptr<std::uint8_t[]> PixelOpaque; // see StripState
+  bool SurfacesOnly = true; // every material is a surface (disks)
   double LayerScale = 0.0; // clip w (or z) per cell along the view
   static constexpr int ShadeSteps = 1024;
   std::vector<std::array<double, ShadeSteps + 1>> SpecularTable; // [material][n.l step]
