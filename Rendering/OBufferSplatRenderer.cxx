@@ -827,7 +827,8 @@ public:
   Int4 FootprintBox(float sx, float sy, float radius, int y0, int y1) const
   {
     const float w = static_cast<float>(this->Cam.Width);
-    const Float4 lo = { -1.0f, static_cast<float>(y0) - 1.0f, -1.0f, static_cast<float>(y0) - 1.0f };
+    const Float4 lo = { -1.0f, static_cast<float>(y0) - 1.0f, -1.0f,
+      static_cast<float>(y0) - 1.0f };
     const Float4 hi = { w, static_cast<float>(y1), w, static_cast<float>(y1) };
     Float4 v = Float4{ sx, sy, sx, sy } + Float4{ -radius, -radius, radius, radius };
     v = v < lo ? lo : v;
@@ -838,7 +839,7 @@ public:
     const Int4 ceil = truncated - (v > back);
     const Int4 floor = truncated + (v < back);
     Int4 box = __builtin_shufflevector(ceil, floor, 0, 1, 6, 7);
-    const Int4 first = { 0, y0, INT_MIN, INT_MIN };                          // the low ends' max
+    const Int4 first = { 0, y0, INT_MIN, INT_MIN };                      // the low ends' max
     const Int4 last = { INT_MAX, INT_MAX, this->Cam.Width - 1, y1 - 1 }; // the high ends' min
     box = box < first ? first : box;
     return box > last ? last : box;
@@ -846,8 +847,8 @@ public:
 
   /// Composite the footprint of sample i, warped to clip coordinates c and the screen
   /// (Project), into rows [y0, y1); returns whether anything was drawn.
-  bool Splat(std::int64_t i, const Float4& c, const Float4& screen, int y0, int y1,
-    StripState& strip) const
+  bool Splat(
+    std::int64_t i, const Float4& c, const Float4& screen, int y0, int y1, StripState& strip) const
   {
     const float inv = screen[3];
     if (!(inv > 0.0f))
