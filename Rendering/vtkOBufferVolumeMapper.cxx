@@ -26,6 +26,7 @@
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <new>
@@ -63,6 +64,7 @@ struct vtkOBufferVolumeMapper::Internals
   vtkVolumeProperty* ClassifiedProperty = nullptr;
   bool ClassifiedSurface[MaximumComponents] = { false, false, false, false };
   obuffer::SplatMaterial Materials[MaximumComponents];
+  int MaterialsUsed = 1; // 1 + the largest material index of a sample
 
   std::vector<float> Image;
   std::vector<unsigned short> Display;
@@ -159,7 +161,11 @@ bool vtkOBufferVolumeMapper::UpdateInput()
     normals = nullptr;
   }
   in.Normals = normals != nullptr;
+  // The renderer sizes its per-material work (surface layers, the surfaces-only shortcut) by
+  // the materials the samples use, not by all four.
+  std::atomic<int> largestMaterial(0);
   vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
+    int largest = 0;
     for (vtkIdType i = b; i < e; ++i)
     {
       obuffer::SplatSample& sample =
@@ -168,6 +174,7 @@ bool vtkOBufferVolumeMapper::UpdateInput()
       {
         const double s = source->GetComponent(i, 0);
         sample.Material = static_cast<std::uint8_t>(std::max(0.0, std::min(3.0, s)));
+        largest = std::max(largest, static_cast<int>(sample.Material));
       }
       for (int c = 0; normals && c < 3; ++c)
       {
@@ -177,7 +184,12 @@ bool vtkOBufferVolumeMapper::UpdateInput()
           static_cast<std::int16_t>(std::lround(unit * obuffer::SplatSample::NormalScale));
       }
     }
+    int seen = largestMaterial.load();
+    while (largest > seen && !largestMaterial.compare_exchange_weak(seen, largest))
+    {
+    }
   });
+  in.MaterialsUsed = 1 + largestMaterial.load();
   // Scalar ranges per component (the classification tables span them), reduced over bricks.
   const vtkIdType nb = ob->GetNumberOfBricks();
   const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
@@ -503,7 +515,7 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   input.Samples = in.Samples.get();
   input.Normals = in.Normals;
   input.Materials = in.Materials;
-  input.NumberOfMaterials = MaximumComponents;
+  input.NumberOfMaterials = in.MaterialsUsed;
   input.VisibleStarts = in.VisibleStarts.data();
   input.VisibleOffsets = in.VisibleOffsets.data();
 
