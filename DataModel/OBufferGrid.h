@@ -175,8 +175,8 @@ struct Grid
       {
         return false;
       }
-      // The box test in world units, so that the one division per axis is the grid
-      // coordinate's (this runs for every point converted).
+      // The box test in world units (the tolerance times the spacing), so that the one
+      // division per axis is the grid coordinate's: this runs for every point converted.
       const double d = x[a] - this->Origin[a];
       const double top = static_cast<double>(this->Dimensions[a]) - 0.5;
       const double slack = 1e-9 * this->Spacing[a] +
@@ -186,7 +186,7 @@ struct Grid
       {
         return false;
       }
-      const double u = d / this->Spacing[a]; // GridCoordinate(a, x[a])
+      const double u = this->GridCoordinate(a, x[a]);
       // floor(u + 1/2) by truncation (u is in range here: no libm call, as in QuantizeOffset)
       double i = static_cast<double>(static_cast<std::int64_t>(u + 0.5));
       i = i > u + 0.5 ? i - 1.0 : i;
