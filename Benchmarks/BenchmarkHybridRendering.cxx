@@ -161,7 +161,7 @@ void Summarize(Timing& t)
 std::string Stats(vtkOBufferVolumeMapper* m)
 {
   std::ostringstream o;
-  o << ", \"bricks\": " << m->GetLastNumberOfBricks()
+  o << ", \"level\": " << m->GetLastLevel() << ", \"bricks\": " << m->GetLastNumberOfBricks()
     << ", \"bricks_transparent\": " << m->GetLastBricksTransparent()
     << ", \"bricks_culled\": " << m->GetLastBricksCulled()
     << ", \"bricks_occluded\": " << m->GetLastBricksOccluded()
@@ -498,9 +498,18 @@ int main(int argc, char* argv[])
     SurfaceFunctions(property, 0, 0.9, 0.8, 0.6, 1.0);
     property->ShadeOn();
     Ours ours(sb, surface, property, { 0 });
-    auto lut = ours.InTurns("obuffer_splats", "obuffer_splats_no_lut",
+    // The level of detail (on by default) against every sample; the image of the level
+    // rendered is compared with the full-resolution one.
+    auto lod = ours.InTurns("obuffer_splats", "obuffer_splats_full_resolution",
+      [&](bool on) { ours.Mapper->SetLevelOfDetail(on); });
+    Timing o = lod.first;
+    Timing full = lod.second;
+    o.PsnrToReference = Psnr(o.FirstView, full.FirstView);
+    // The lookup tables against the full transform, on every sample.
+    ours.Mapper->LevelOfDetailOff();
+    auto lut = ours.InTurns("obuffer_splats_lut", "obuffer_splats_no_lut",
       [&](bool on) { ours.Mapper->SetUseLookupTableWarping(on); });
-    Timing o = lut.first;
+    ours.Mapper->LevelOfDetailOn();
     lutSurfaceOn = lut.first;
     lutSurfaceOff = lut.second;
 
@@ -519,8 +528,8 @@ int main(int argc, char* argv[])
     actor->GetProperty()->SetColor(0.9, 0.8, 0.6);
     pg.Renderer->AddActor(actor);
     Timing p = Orbit("point_gaussian", pg);
-    o.PsnrToReference = -1;
-    c.Methods = { o, p };
+    full.PsnrToReference = -1;
+    c.Methods = { o, full, p };
     if (wanted(4))
     {
       cases.push_back(c);

@@ -1,4 +1,5 @@
 set(classes
+  vtkCoarsenOBuffer
   vtkImageDataToOBuffer
   vtkMergeOBuffers
   vtkOBufferConversionFilter

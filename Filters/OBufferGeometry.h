@@ -446,6 +446,19 @@ struct Quadric
     B += n * (weight * d);
     C += weight * d * d;
   }
+  /// E(x): the weighted sum of squared distances from x to the planes.
+  double Evaluate(const Vec3& x) const
+  {
+    double e = C - 2.0 * Dot(B, x);
+    for (int i = 0; i < 3; ++i)
+    {
+      for (int j = 0; j < 3; ++j)
+      {
+        e += x[i] * A[3 * i + j] * x[j];
+      }
+    }
+    return std::max(0.0, e);
+  }
   /**
    * The minimizer nearest to `about`: x = about + A^+ (b - A about), with eigenvalues below
    * `relativeTolerance` times the largest treated as zero (Lindstrom 2000: flat and creased

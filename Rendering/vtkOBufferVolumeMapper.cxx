@@ -3,6 +3,7 @@
 
 #include "OBufferBulkAllocator.h"
 #include "OBufferSplatRenderer.h"
+#include "vtkCoarsenOBuffer.h"
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
@@ -18,6 +19,7 @@
 #include "vtkPropCollection.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
+#include "vtkSmartPointer.h"
 #include "vtkSMPTools.h"
 #include "vtkTypeInt64Array.h"
 #include "vtkUnsignedCharArray.h"
@@ -41,10 +43,12 @@ constexpr int MaximumComponents = 4;
 constexpr int TableSize = 4096;
 } // namespace
 
-struct vtkOBufferVolumeMapper::Internals
+/// One level of the hierarchy the mapper renders from: the input O-buffer (level 0), or the
+/// input coarsened by vtkCoarsenOBuffer (level L: cells 2^L times larger), with what the
+/// renderer reads of it.
+struct vtkOBufferVolumeMapper::Level
 {
-  vtkNew<vtkOBuffer> OBuffer;
-  vtkMTimeType InputTime = 0;
+  vtkSmartPointer<vtkOBuffer> OBuffer;
   vtkDataArray* Scalars = nullptr; // null: every sample's scalar is 0
   vtkDataArray* Source = nullptr;
   vtkDataArray* Gradient = nullptr; // scalar gradient magnitude per world unit, optional
@@ -53,8 +57,7 @@ struct vtkOBufferVolumeMapper::Internals
   // Bulk memory, each record constructed by the thread that fills it.
   obuffer::BulkArray<obuffer::SplatSample> Samples;
   bool Normals = false;
-  // Per component: the scalar range of its samples; per brick and component: the range of
-  // its samples (min > max when it has none).
+  // Per component: the scalar range of its samples.
   double ComponentRange[MaximumComponents][2];
   // The samples that are not transparent, per brick (see obuffer::SplatInput); a brick
   // without any is transparent.
@@ -65,6 +68,14 @@ struct vtkOBufferVolumeMapper::Internals
   bool ClassifiedSurface[MaximumComponents] = { false, false, false, false };
   obuffer::SplatMaterial Materials[MaximumComponents];
   int MaterialsUsed = 1; // 1 + the largest material index of a sample
+};
+
+struct vtkOBufferVolumeMapper::Internals
+{
+  vtkMTimeType InputTime = 0;
+  // [0]: the input; [L]: built when a frame first needs it (null until then), dropped with the
+  // input.
+  std::vector<std::unique_ptr<Level>> Levels;
 
   std::vector<float> Image;
   std::vector<unsigned short> Display;
@@ -126,23 +137,35 @@ const float* vtkOBufferVolumeMapper::GetLastImage(int size[2]) const
 
 bool vtkOBufferVolumeMapper::UpdateInput()
 {
-  Internals& in = *this->Internal;
+  Internals& internal = *this->Internal;
   vtkPolyData* data = vtkPolyData::SafeDownCast(this->GetInputDataObject(0, 0));
   if (!data)
   {
     vtkErrorMacro("No input O-buffer.");
     return false;
   }
-  if (data->GetMTime() <= in.InputTime && in.OBuffer->GetNumberOfSamples() > 0)
+  if (data->GetMTime() <= internal.InputTime && !internal.Levels.empty() &&
+    internal.Levels[0]->OBuffer->GetNumberOfSamples() > 0)
   {
     return true;
   }
+  internal.Levels.clear();
+  std::unique_ptr<Level> level(new Level);
+  level->OBuffer = vtkSmartPointer<vtkOBuffer>::New();
   std::string why;
-  if (!in.OBuffer->Adopt(data, &why))
+  if (!level->OBuffer->Adopt(data, &why))
   {
     vtkErrorMacro("The input is not an O-buffer: " << why);
     return false;
   }
+  this->PrepareLevel(*level);
+  internal.Levels.push_back(std::move(level));
+  internal.InputTime = data->GetMTime();
+  return true;
+}
+
+void vtkOBufferVolumeMapper::PrepareLevel(Level& in)
+{
   vtkOBuffer* ob = in.OBuffer;
   // Without point scalars (a surface or point cloud converted without arrays) every sample
   // has scalar 0: it takes its component's colour and opacity at 0 (Solid Color in ParaView).
@@ -225,14 +248,11 @@ bool vtkOBufferVolumeMapper::UpdateInput()
         std::max(in.ComponentRange[c][1], static_cast<double>(r[2 * c + 1]));
     }
   }
-  in.InputTime = data->GetMTime();
   in.ClassifiedTime = 0; // classify again
-  return true;
 }
 
-void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
+void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property)
 {
-  Internals& in = *this->Internal;
   vtkMTimeType time = property->GetMTime();
   for (int c = 0; c < MaximumComponents; ++c)
   {
@@ -400,6 +420,72 @@ void vtkOBufferVolumeMapper::Classify(vtkVolumeProperty* property)
   in.ClassifiedTime = time;
 }
 
+vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::SplatCamera& view)
+{
+  Internals& internal = *this->Internal;
+  Level& fine = *internal.Levels[0];
+  this->LastLevel = 0;
+  if (!this->LevelOfDetail || fine.OBuffer->GetNumberOfSamples() == 0)
+  {
+    return fine;
+  }
+  // The projected size of an input cell where it is largest: at the corner of the samples'
+  // bounds nearest to the eye (clip w is affine, so its minimum over the box is at a corner).
+  double bounds[6];
+  fine.OBuffer->GetBounds(bounds);
+  const double* m = view.WorldToClip;
+  double wmin = VTK_DOUBLE_MAX;
+  for (int k = 0; k < 8; ++k)
+  {
+    const double x = bounds[k & 1], y = bounds[2 + ((k >> 1) & 1)], z = bounds[4 + (k >> 2)];
+    wmin = std::min(wmin, m[12] * x + m[13] * y + m[14] * z + m[15]);
+  }
+  if (!(wmin > 0.0))
+  {
+    return fine; // the eye is among the samples or behind some: full resolution
+  }
+  const double* spacing = fine.OBuffer->GetSpacing();
+  const double cell =
+    std::max({ spacing[0], spacing[1], fine.OBuffer->GetDimension() == 3 ? spacing[2] : 0.0 });
+  const double perUnit =
+    std::max(std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]) * 0.5 * view.Width,
+      std::sqrt(m[4] * m[4] + m[5] * m[5] + m[6] * m[6]) * 0.5 * view.Height);
+  const double pixels = perUnit * cell / wmin;
+  int wanted = 0;
+  while (wanted < MaximumLevelOfDetail &&
+    pixels * std::ldexp(1.0, wanted + 1) <= this->LevelOfDetailCellPixels)
+  {
+    ++wanted;
+  }
+  if (wanted == 0)
+  {
+    return fine;
+  }
+  if (internal.Levels.size() <= static_cast<size_t>(wanted))
+  {
+    internal.Levels.resize(static_cast<size_t>(wanted) + 1);
+  }
+  std::unique_ptr<Level>& coarse = internal.Levels[static_cast<size_t>(wanted)];
+  if (!coarse)
+  {
+    // Each level from the input, not from the level below: one averaging, not a chain.
+    vtkNew<vtkCoarsenOBuffer> coarsen;
+    coarsen->SetInputData(fine.OBuffer);
+    coarsen->SetLevels(wanted);
+    coarsen->SetSourceArrayName(this->SourceArrayName);
+    coarsen->Update();
+    coarse.reset(new Level);
+    coarse->OBuffer = coarsen->GetOutput();
+    this->PrepareLevel(*coarse);
+  }
+  if (coarse->OBuffer->GetNumberOfSamples() == 0)
+  {
+    return fine; // (the coarsening failed and said why)
+  }
+  this->LastLevel = wanted;
+  return *coarse;
+}
+
 void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
 {
   Internals& in = *this->Internal;
@@ -418,7 +504,6 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   {
     vtkWarningMacro("Only composite blending is implemented; rendering with it.");
   }
-  this->Classify(property);
 
   int width, height, x0, y0;
   renderer->GetTiledSizeAndOrigin(&width, &height, &x0, &y0);
@@ -486,7 +571,9 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
     }
   }
 
-  vtkOBuffer* ob = in.OBuffer;
+  Level& level = this->LevelFor(view);
+  this->Classify(level, property);
+  vtkOBuffer* ob = level.OBuffer;
   obuffer::SplatInput input;
   ob->GetGrid(input.BaseGrid);
   input.NumberOfBricks = ob->GetNumberOfBricks();
@@ -512,12 +599,12 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
     input.Levels = levels->GetPointer(0);
     input.MaximumLevel = static_cast<int>(levels->GetValueRange()[1]);
   }
-  input.Samples = in.Samples.get();
-  input.Normals = in.Normals;
-  input.Materials = in.Materials;
-  input.NumberOfMaterials = in.MaterialsUsed;
-  input.VisibleStarts = in.VisibleStarts.data();
-  input.VisibleOffsets = in.VisibleOffsets.data();
+  input.Samples = level.Samples.get();
+  input.Normals = level.Normals;
+  input.Materials = level.Materials;
+  input.NumberOfMaterials = level.MaterialsUsed;
+  input.VisibleStarts = level.VisibleStarts.data();
+  input.VisibleOffsets = level.VisibleOffsets.data();
 
   obuffer::SplatOptions options;
   options.LookupTableWarping = this->UseLookupTableWarping;
@@ -581,4 +668,6 @@ void vtkOBufferVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
      << "\n";
   os << indent << "VolumeFootprint: " << this->VolumeFootprint << "\n";
   os << indent << "SurfaceFootprint: " << this->SurfaceFootprint << "\n";
+  os << indent << "LevelOfDetail: " << this->LevelOfDetail << "\n";
+  os << indent << "LevelOfDetailCellPixels: " << this->LevelOfDetailCellPixels << "\n";
 }

@@ -37,6 +37,10 @@
 
 class vtkOBuffer;
 class vtkVolumeProperty;
+namespace obuffer
+{
+struct SplatCamera;
+}
 
 class VTKOBUFFERRENDERING_EXPORT vtkOBufferVolumeMapper : public vtkVolumeMapper
 {
@@ -118,9 +122,31 @@ public:
   ///@}
 
   ///@{
-  /// What the last render did: bricks in the O-buffer, skipped as transparent, culled, left
+  /**
+   * Level of detail (paper §5): when the input's cells project to less than a pixel, render a
+   * coarser level of the hierarchical O-buffer instead, the input coarsened by
+   * vtkCoarsenOBuffer (cells 2^L times larger, samples placed by the quadric of the input's
+   * samples, attributes averaged), built when a frame first needs it and kept until the input
+   * changes. The level is the coarsest whose cells project to at most LevelOfDetailCellPixels
+   * pixels (1..8) at the corner of the samples' bounds nearest to the eye, up to 4 levels; with
+   * the eye inside the bounds, the input itself. The default, 2.5, coarsens once the finer
+   * level's cells are under 1.25 pixels where they are largest: a surface then puts about two
+   * samples or more on each pixel (more where it is seen at an angle), of which the pixel shows
+   * the nearest, so the others cost time and add nothing. Set it to 1 to coarsen only below
+   * half a pixel. Default on.
+   */
+  vtkSetMacro(LevelOfDetail, bool);
+  vtkGetMacro(LevelOfDetail, bool);
+  vtkBooleanMacro(LevelOfDetail, bool);
+  vtkSetClampMacro(LevelOfDetailCellPixels, double, 1.0, 8.0);
+  vtkGetMacro(LevelOfDetailCellPixels, double);
+  ///@}
+
+  ///@{
+  /// What the last render did: the level of detail it rendered (0: the input), bricks in the O-buffer, skipped as transparent, culled, left
   /// out behind opaque pixels, brick rows left out (off their image strip or behind opaque
   /// pixels), and samples warped and splatted.
+  vtkGetMacro(LastLevel, int);
   vtkGetMacro(LastNumberOfBricks, vtkIdType);
   vtkGetMacro(LastBricksTransparent, vtkIdType);
   vtkGetMacro(LastBricksCulled, vtkIdType);
@@ -152,10 +178,16 @@ protected:
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
 
-  /// Adopt the input and index it (per-brick scalar ranges); false with an error if invalid.
+  struct Level;
+  /// Adopt the input as level 0 (dropping the coarser levels); false with an error if invalid.
   bool UpdateInput();
-  /// Classify samples and bricks for the volume's property, when it changed.
-  void Classify(vtkVolumeProperty* property);
+  /// The records and per-component scalar ranges of a level's samples.
+  void PrepareLevel(Level& level);
+  /// The level of detail for this view (building it when needed); sets LastLevel.
+  Level& LevelFor(const obuffer::SplatCamera& view);
+  /// Classify a level's samples and bricks for the volume's property, when it changed.
+  void Classify(Level& level, vtkVolumeProperty* property);
+  static constexpr int MaximumLevelOfDetail = 4;
 
   bool UseLookupTableWarping = true;
   bool SkipTransparentBricks = true;
@@ -167,7 +199,10 @@ protected:
   bool SurfaceComponent[4] = { false, false, false, false };
   double VolumeFootprint = 0.75;
   double SurfaceFootprint = 1.0;
+  bool LevelOfDetail = true;
+  double LevelOfDetailCellPixels = 2.5;
 
+  int LastLevel = 0;
   vtkIdType LastNumberOfBricks = 0;
   vtkIdType LastBricksTransparent = 0;
   vtkIdType LastBricksCulled = 0;

@@ -1,0 +1,412 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkCoarsenOBuffer.h"
+
+#include "OBufferGeometry.h"
+#include "OBufferGrid.h"
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkOBuffer.h"
+#include "vtkOBufferBuilder.h"
+#include "vtkOBufferPositionArray.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkSMPTools.h"
+#include "vtkSmartPointer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+vtkStandardNewMacro(vtkCoarsenOBuffer);
+
+namespace
+{
+using obuffer::geometry::Quadric;
+using obuffer::geometry::Vec3;
+
+/// Normals facing away from a cell's first sample's by more than this (cos, 120 degrees) are
+/// another sheet, as in the mesh conversion.
+constexpr double SheetCosine = -0.5;
+/// Eigenvalues below this fraction of the largest leave the position at the samples' mean
+/// along their direction: sample normals are interpolated, so a flat patch's quadric is only
+/// nearly rank-deficient.
+constexpr double QuadricRankTolerance = 1e-3;
+/// Largest RMS distance (coarse cells) of a coarse sample from its samples' tangent planes.
+constexpr double PlaneErrorTolerance = 0.02;
+
+/// One input sample on its way to the coarse grid; sorting these groups the samples of a
+/// coarse cell and source, in input order.
+struct Entry
+{
+  std::uint64_t Key; // coarse sort key, obuffer::InvalidKey when it cannot be placed
+  std::int64_t Source;
+  vtkIdType Id;
+  bool operator<(const Entry& o) const
+  {
+    if (this->Key != o.Key)
+    {
+      return this->Key < o.Key;
+    }
+    if (this->Source != o.Source)
+    {
+      return this->Source < o.Source;
+    }
+    return this->Id < o.Id;
+  }
+  bool SameGroup(const Entry& o) const { return this->Key == o.Key && this->Source == o.Source; }
+};
+
+bool IsStructureArray(const char* name)
+{
+  const std::string s = name ? name : "";
+  return s == vtkOBuffer::OffsetsArrayName() || s == vtkOBuffer::LocalIndexArrayName() ||
+    s == vtkOBuffer::LevelsArrayName();
+}
+
+bool IsStructureFieldArray(const char* name)
+{
+  const std::string s = name ? name : "";
+  return s == vtkOBuffer::OriginArrayName() || s == vtkOBuffer::SpacingArrayName() ||
+    s == vtkOBuffer::DimensionsArrayName() || s == vtkOBuffer::BitsPerAxisArrayName() ||
+    s == vtkOBuffer::BrickKeysArrayName() || s == vtkOBuffer::BrickStartsArrayName();
+}
+} // namespace
+
+vtkCoarsenOBuffer::vtkCoarsenOBuffer()
+{
+  this->SetSourceArrayName("SourceId");
+}
+
+vtkCoarsenOBuffer::~vtkCoarsenOBuffer()
+{
+  this->SetSourceArrayName(nullptr);
+}
+
+int vtkCoarsenOBuffer::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkPolyData* inputData = vtkPolyData::GetData(inputVector[0]);
+  vtkOBuffer* output = vtkOBuffer::GetData(outputVector);
+  vtkNew<vtkOBuffer> input;
+  std::string why;
+  if (!input->Adopt(inputData, &why))
+  {
+    vtkErrorMacro("The input is not an O-buffer: " << why);
+    return 0;
+  }
+  obuffer::Grid fine;
+  input->GetGrid(fine);
+  obuffer::Grid coarse = fine;
+  const std::int64_t factor = std::int64_t(1) << this->Levels;
+  for (int a = 0; a < fine.Dimension; ++a)
+  {
+    coarse.Spacing[a] = fine.Spacing[a] * static_cast<double>(factor);
+    // Enough points that the coarse box, [-1/2, D - 1/2] coarse cells, holds the input's,
+    // [-1/2, d - 1/2] input cells: D = ceil((d - 1/2) / factor + 1/2).
+    coarse.Dimensions[a] = (2 * fine.Dimensions[a] - 1 + factor + 2 * factor - 1) / (2 * factor);
+  }
+  if (const char* problem = coarse.Validate(); *problem)
+  {
+    vtkErrorMacro("The coarse grid cannot be used: " << problem << ".");
+    return 0;
+  }
+
+  const vtkIdType n = input->GetNumberOfSamples();
+  vtkPointData* inPD = input->GetPointData();
+  vtkDataArray* source =
+    this->SourceArrayName ? inPD->GetArray(this->SourceArrayName) : nullptr;
+  if (source && source->GetNumberOfComponents() != 1)
+  {
+    vtkWarningMacro("The source array '" << this->SourceArrayName
+                                         << "' has several components; every sample is one source.");
+    source = nullptr;
+  }
+  vtkDataArray* normals = fine.Dimension == 3 ? inPD->GetNormals() : nullptr;
+  if (normals && normals->GetNumberOfComponents() != 3)
+  {
+    normals = nullptr;
+  }
+  auto* positions = vtkOBufferPositionArray::SafeDownCast(input->GetPoints()->GetData());
+  if (n > 0 && !positions)
+  {
+    vtkErrorMacro("The input's points are not O-buffer positions.");
+    return 0;
+  }
+
+  // 1. Each sample's coarse grid point and source, then the samples grouped by them.
+  std::vector<Entry> entries(static_cast<size_t>(n));
+  vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
+    double x[3], offset[3];
+    std::int64_t ijk[3];
+    for (vtkIdType i = b; i < e; ++i)
+    {
+      Entry& entry = entries[static_cast<size_t>(i)];
+      positions->GetTypedTuple(i, x);
+      entry.Key = coarse.Locate(x, ijk, offset) ? coarse.SortKey(ijk) : obuffer::InvalidKey;
+      const double s = source ? source->GetComponent(i, 0) : 0.0;
+      entry.Source = std::isfinite(s) && std::fabs(s) < 9e18 ? std::llround(s) : 0;
+      entry.Id = i;
+    }
+  });
+  this->UpdateProgress(0.25);
+  vtkSMPTools::Sort(entries.begin(), entries.end());
+  while (!entries.empty() && entries.back().Key == obuffer::InvalidKey)
+  {
+    entries.pop_back(); // (a valid O-buffer has none: its samples are inside its grid)
+  }
+  std::vector<size_t> groupStart;
+  for (size_t k = 0; k < entries.size(); ++k)
+  {
+    if (k == 0 || !entries[k].SameGroup(entries[k - 1]))
+    {
+      groupStart.push_back(k);
+    }
+  }
+  groupStart.push_back(entries.size());
+  const vtkIdType groups = static_cast<vtkIdType>(groupStart.size()) - 1;
+  this->UpdateProgress(0.5);
+
+  // 2. One coarse sample per group and sheet (samples facing away from the group's first).
+  auto normalOf = [&](vtkIdType id) {
+    Vec3 v(0.0, 0.0, 0.0);
+    for (int c = 0; c < 3; ++c)
+    {
+      const double value = normals->GetComponent(id, c);
+      v[c] = std::isfinite(value) ? value : 0.0;
+    }
+    return v;
+  };
+  auto sheetOf = [&](const Vec3& first, vtkIdType id) {
+    return normals && obuffer::geometry::Dot(first, normalOf(id)) < SheetCosine ? 1 : 0;
+  };
+  std::vector<vtkIdType> firstOut(static_cast<size_t>(groups) + 1, 0);
+  vtkSMPTools::For(0, groups, [&](vtkIdType g0, vtkIdType g1) {
+    for (vtkIdType g = g0; g < g1; ++g)
+    {
+      const size_t s = groupStart[static_cast<size_t>(g)], e = groupStart[static_cast<size_t>(g) + 1];
+      int sheets = 1;
+      if (normals)
+      {
+        const Vec3 first = normalOf(entries[s].Id);
+        for (size_t k = s + 1; k < e && sheets == 1; ++k)
+        {
+          sheets += sheetOf(first, entries[k].Id);
+        }
+      }
+      firstOut[static_cast<size_t>(g) + 1] = sheets;
+    }
+  });
+  for (vtkIdType g = 0; g < groups; ++g)
+  {
+    firstOut[static_cast<size_t>(g) + 1] += firstOut[static_cast<size_t>(g)];
+  }
+  const vtkIdType total = firstOut.back();
+
+  vtkNew<vtkOBufferBuilder> builder;
+  if (!builder->SetGrid(coarse))
+  {
+    return 0;
+  }
+  builder->SetCellRule(vtkOBufferBuilder::KEEP_ALL);
+  builder->SetNumberOfSamples(total);
+  // The attributes: every numeric point array but the structure, with its roles.
+  std::vector<vtkDataArray*> inArrays, outArrays;
+  vtkPointData* outPD = builder->GetSampleData();
+  for (int k = 0; k < inPD->GetNumberOfArrays(); ++k)
+  {
+    vtkAbstractArray* a = inPD->GetAbstractArray(k);
+    const char* name = a ? a->GetName() : nullptr;
+    if (!name || !*name || IsStructureArray(name))
+    {
+      continue;
+    }
+    auto* data = vtkDataArray::SafeDownCast(a);
+    if (!data)
+    {
+      vtkWarningMacro("Point array '" << name << "' is not numeric and is not carried.");
+      continue;
+    }
+    vtkSmartPointer<vtkDataArray> out = vtk::TakeSmartPointer(data->NewInstance());
+    out->SetName(name);
+    out->SetNumberOfComponents(data->GetNumberOfComponents());
+    out->SetNumberOfTuples(total);
+    outPD->AddArray(out);
+    inArrays.push_back(data);
+    outArrays.push_back(out);
+  }
+  for (int t = 0; t < vtkDataSetAttributes::NUM_ATTRIBUTES; ++t)
+  {
+    vtkAbstractArray* active = inPD->GetAbstractAttribute(t);
+    if (active && active->GetName() && outPD->GetAbstractArray(active->GetName()))
+    {
+      outPD->SetActiveAttribute(active->GetName(), t);
+    }
+  }
+  size_t components = 0;
+  for (vtkDataArray* a : inArrays)
+  {
+    components += static_cast<size_t>(a->GetNumberOfComponents());
+  }
+  const double spacing[3] = { coarse.Spacing[0], coarse.Spacing[1], coarse.Spacing[2] };
+  // The quadric is in world units squared; its tolerance in coarse cells of the smallest edge.
+  const double minimumSpacing2 = std::pow(
+    std::min({ spacing[0], spacing[1], coarse.Dimension == 3 ? spacing[2] : spacing[0] }), 2);
+  vtkSMPTools::For(0, groups, [&](vtkIdType g0, vtkIdType g1) {
+    std::vector<double> sums(components);
+    double x[3], offset[3];
+    std::int64_t ijk[3];
+    for (vtkIdType g = g0; g < g1; ++g)
+    {
+      const size_t s = groupStart[static_cast<size_t>(g)], e = groupStart[static_cast<size_t>(g) + 1];
+      const std::uint64_t key = entries[s].Key;
+      coarse.GridPoint(static_cast<std::int64_t>(key >> obuffer::LocalIndexBits),
+        static_cast<std::uint32_t>(key & obuffer::LocalIndexMask), ijk);
+      const Vec3 firstNormal = normals ? normalOf(entries[s].Id) : Vec3::Zero();
+      const vtkIdType sheets = firstOut[static_cast<size_t>(g) + 1] - firstOut[static_cast<size_t>(g)];
+      for (int sheet = 0; sheet < sheets; ++sheet)
+      {
+        // Positions in coarse grid units from the group's grid point.
+        Vec3 mean = Vec3::Zero();
+        Quadric quadric;
+        std::fill(sums.begin(), sums.end(), 0.0);
+        vtkIdType count = 0;
+        for (size_t k = s; k < e; ++k)
+        {
+          const vtkIdType id = entries[k].Id;
+          if (sheetOf(firstNormal, id) != sheet)
+          {
+            continue;
+          }
+          ++count;
+          positions->GetTypedTuple(id, x);
+          Vec3 u = Vec3::Zero();
+          for (int a = 0; a < coarse.Dimension; ++a)
+          {
+            u[a] = coarse.GridCoordinate(a, x[a]) - static_cast<double>(ijk[a]);
+          }
+          mean += u;
+          if (normals)
+          {
+            // The tangent plane in grid units: n . (S (y - u)) = 0, S the coarse spacing, so
+            // that the quadric measures world distances on anisotropic grids too.
+            const Vec3 nw = normalOf(id);
+            const Vec3 ng(nw[0] * spacing[0], nw[1] * spacing[1], nw[2] * spacing[2]);
+            quadric.AddPlane(ng, obuffer::geometry::Dot(ng, u), 1.0);
+          }
+          size_t c = 0;
+          for (vtkDataArray* a : inArrays)
+          {
+            for (int j = 0; j < a->GetNumberOfComponents(); ++j)
+            {
+              sums[c++] += a->GetComponent(id, j);
+            }
+          }
+        }
+        mean = mean * (1.0 / static_cast<double>(count));
+        Vec3 p = mean;
+        if (normals)
+        {
+          quadric.Minimize(mean, QuadricRankTolerance, p);
+          for (int a = 0; a < 3; ++a)
+          {
+            p[a] = std::isfinite(p[a]) ? std::max(-0.5, std::min(0.5, p[a])) : mean[a];
+          }
+          // Where the samples' planes do not meet near one point inside the cell (a fold, a
+          // crease seen by few samples, the point clamped), the point can leave the surface:
+          // take the sample nearest to it instead, which lies on the surface.
+          const double error = quadric.Evaluate(p) / static_cast<double>(count);
+          if (!(error <= PlaneErrorTolerance * PlaneErrorTolerance * minimumSpacing2))
+          {
+            double best = VTK_DOUBLE_MAX;
+            Vec3 nearest = p;
+            for (size_t k = s; k < e; ++k)
+            {
+              const vtkIdType id = entries[k].Id;
+              if (sheetOf(firstNormal, id) != sheet)
+              {
+                continue;
+              }
+              positions->GetTypedTuple(id, x);
+              Vec3 u = Vec3::Zero();
+              for (int a = 0; a < coarse.Dimension; ++a)
+              {
+                u[a] = coarse.GridCoordinate(a, x[a]) - static_cast<double>(ijk[a]);
+              }
+              const Vec3 d = u - p;
+              const double d2 = obuffer::geometry::Dot(d, d);
+              if (d2 < best)
+              {
+                best = d2;
+                nearest = u;
+              }
+            }
+            p = nearest;
+          }
+        }
+        for (int a = 0; a < 3; ++a)
+        {
+          offset[a] = a < coarse.Dimension ? std::max(-0.5, std::min(0.5, p[a])) : 0.0;
+        }
+        const vtkIdType out = firstOut[static_cast<size_t>(g)] + sheet;
+        builder->SetSample(out, ijk, offset);
+        size_t c = 0;
+        for (size_t k = 0; k < inArrays.size(); ++k)
+        {
+          vtkDataArray* a = outArrays[k];
+          const int nc = a->GetNumberOfComponents();
+          const bool integral = a->GetDataType() != VTK_FLOAT && a->GetDataType() != VTK_DOUBLE;
+          const bool unit = inArrays[k] == normals;
+          double length = 0.0;
+          for (int j = 0; j < nc && unit; ++j)
+          {
+            length += sums[c + j] * sums[c + j];
+          }
+          length = std::sqrt(length);
+          for (int j = 0; j < nc; ++j, ++c)
+          {
+            double v = unit ? (length > 0.0 ? sums[c] / length : (j == 2 ? 1.0 : 0.0))
+                            : sums[c] / static_cast<double>(count);
+            if (integral)
+            {
+              v = std::round(v);
+            }
+            a->SetComponent(out, j, v);
+          }
+        }
+      }
+    }
+  });
+  this->UpdateProgress(0.8);
+
+  if (!builder->Finalize(output))
+  {
+    return 0;
+  }
+  // Field data that describes the samples rather than the grid (source names, ...).
+  vtkFieldData* inFD = inputData->GetFieldData();
+  for (int k = 0; inFD && k < inFD->GetNumberOfArrays(); ++k)
+  {
+    vtkAbstractArray* a = inFD->GetAbstractArray(k);
+    if (a && a->GetName() && !IsStructureFieldArray(a->GetName()) &&
+      !output->GetFieldData()->GetAbstractArray(a->GetName()))
+    {
+      output->GetFieldData()->AddArray(a);
+    }
+  }
+  this->UpdateProgress(1.0);
+  return 1;
+}
+
+void vtkCoarsenOBuffer::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Levels: " << this->Levels << "\n";
+  os << indent << "SourceArrayName: " << (this->SourceArrayName ? this->SourceArrayName : "(none)")
+     << "\n";
+}

@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkCoarsenOBuffer
+ * @brief   A lower-resolution level of a hierarchical O-buffer (paper §5): the same samples
+ *          gathered on a base grid whose cells are 2^Levels times larger.
+ *
+ * The coarse grid has the input's origin, its spacing times 2^Levels along the grid's axes,
+ * and enough points to hold every input sample (coarse grid point I stands where input grid
+ * point 2^Levels I is). Every input sample goes to the coarse grid point nearest to its
+ * decoded position. The samples of one coarse cell, one source (the point array
+ * SourceArrayName, "SourceId" as vtkMergeOBuffers writes it; all samples are one source
+ * without it) and one sheet become one coarse sample:
+ * - Position: with unit normals (the active point normals, 3D grids), the point nearest to the
+ *   samples' tangent planes, the quadric of §3.1 (Lindstrom 2000) over the samples instead of
+ *   the triangles, minimized by pseudo-inverse about the samples' mean where the planes leave
+ *   it free (a flat patch); without normals (a volume), the mean. It is kept inside the coarse
+ *   cell and quantized with the input's bits per axis, so it is not resampled onto the grid:
+ *   this is the paper's point that a low-resolution O-buffer places its samples where the
+ *   geometry is, unlike a downsampled regular grid.
+ * - Sheets: samples whose normals face away from the cell's first sample's by more than 120
+ *   degrees (both sides of a thin slab, a fold) are a second sheet with its own coarse sample,
+ *   so two surfaces never collapse into one point between them.
+ * - Attributes: every point array of the input (not the O-buffer's own structure arrays) is
+ *   averaged over the samples, per component; integral types are rounded to the nearest
+ *   value; the normals are averaged and normalized. A volume's scalars thus become the box
+ *   filter of the 2^Levels-cubed voxels of a coarse cell, at their centroid.
+ * The output is nonuniform where a coarse cell holds several sources or sheets, uniform
+ * otherwise; it is never adaptive (an adaptive input's samples are taken at their decoded
+ * positions). Samples are in the render form's order; the output is the same on any number of
+ * threads. Field data that is not O-buffer structure (SourceNames, ...) is passed on.
+ *
+ * vtkOBufferVolumeMapper builds these levels itself for its level of detail
+ * (LevelOfDetailCellPixels); the filter is public so that a pipeline can store or inspect them.
+ */
+#ifndef vtkCoarsenOBuffer_h
+#define vtkCoarsenOBuffer_h
+
+#include "vtkOBufferAlgorithm.h"
+#include "vtkOBufferFiltersModule.h" // for export macro
+
+class VTKOBUFFERFILTERS_EXPORT vtkCoarsenOBuffer : public vtkOBufferAlgorithm
+{
+public:
+  static vtkCoarsenOBuffer* New();
+  vtkTypeMacro(vtkCoarsenOBuffer, vtkOBufferAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /// How many times the cells are halved: the coarse cells are 2^Levels input cells along each
+  /// axis of the grid. 1..10, default 1.
+  vtkSetClampMacro(Levels, int, 1, 10);
+  vtkGetMacro(Levels, int);
+  ///@}
+
+  ///@{
+  /// The point array that keeps samples of different sources apart. Default "SourceId"; when
+  /// the input has no such array every sample is one source.
+  vtkSetStringMacro(SourceArrayName);
+  vtkGetStringMacro(SourceArrayName);
+  ///@}
+
+protected:
+  vtkCoarsenOBuffer();
+  ~vtkCoarsenOBuffer() override;
+
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  int Levels = 1;
+  char* SourceArrayName = nullptr;
+
+private:
+  vtkCoarsenOBuffer(const vtkCoarsenOBuffer&) = delete;
+  void operator=(const vtkCoarsenOBuffer&) = delete;
+};
+
+#endif
