@@ -8,6 +8,7 @@
     2. filters        conversions to O-buffers Mesh To O-Buffer         vtkPolyDataToOBuffer
                                                Volume To O-Buffer       vtkImageDataToOBuffer
                       operations on O-buffers  Merge O-Buffers          vtkMergeOBuffers
+                                               Coarsen O-Buffer         vtkCoarsenOBuffer
                       conversions from them    O-Buffer To Points       vtkOBufferToPolyData
     3. writers        writers                 O-Buffer Writer           vtkOBufferWriter
     4. representations                        O-Buffer Splats           vtkOBufferSplatsRepresentation
@@ -943,6 +944,70 @@
       </Hints>
     </SourceProxy>
 
+    <SourceProxy name="CoarsenOBuffer"
+                 class="vtkCoarsenOBuffer"
+                 label="Coarsen O-Buffer">
+      <Documentation
+        short_help="A lower-resolution level of a hierarchical O-buffer (paper section 5)."
+        long_help="Gather an O-buffer's samples on a grid whose cells are 2^Levels times larger: one sample per coarse cell, source and sheet, placed where the samples' tangent planes meet.">
+        Makes a level of a hierarchical O-buffer: the base grid's cells become 2^Levels times
+        larger, and the samples of each coarse cell become one sample (one per source, by
+        Source Array, and one per sheet where two sides of a thin part share the cell). With
+        normals, the sample goes where the samples' tangent planes meet (the quadric of Mesh
+        To O-Buffer, minimized over the samples), or to the sample nearest that point where
+        the planes disagree; without normals (a volume) to the samples' mean. Every attribute
+        is averaged (integral types rounded, normals renormalized), so a CT's scalars become
+        the box filter of the voxels of a coarse cell. The O-Buffer Splats representation
+        builds these levels itself for its level of detail; this filter shows or stores them.
+      </Documentation>
+
+      <InputProperty name="Input"
+                     command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type" composite_data_supported="0">
+          <DataType value="vtkPolyData" />
+        </DataTypeDomain>
+        <!-- Stands for "has the point array OBufferOffsets" (see the note at the top). -->
+        <InputArrayDomain name="obuffer_offsets"
+                          attribute_type="point"
+                          number_of_components="2,3" />
+        <Documentation>
+          An O-buffer: polygonal data carrying the point array OBufferOffsets, the point array
+          OBufferLocalIndex and the OBuffer* field arrays.
+        </Documentation>
+      </InputProperty>
+
+      <IntVectorProperty name="Levels"
+                         command="SetLevels"
+                         number_of_elements="1"
+                         default_values="1">
+        <IntRangeDomain name="range" min="1" max="10" />
+        <Documentation>
+          How many times the cells are doubled along each axis: 1 gives cells twice as large
+          (about a quarter of a surface's samples, an eighth of a volume's).
+        </Documentation>
+      </IntVectorProperty>
+
+      <StringVectorProperty name="SourceArrayName"
+                            command="SetSourceArrayName"
+                            number_of_elements="1"
+                            default_values="SourceId"
+                            panel_visibility="advanced">
+        <Documentation>
+          The point array whose values keep samples of different sources apart (the SourceId
+          of Merge O-Buffers); without it every sample is one source.
+        </Documentation>
+      </StringVectorProperty>
+
+      <Hints>
+        <ShowInMenu category="O-Buffer" />
+        <RepresentationType view="RenderView" type="O-Buffer Splats" />
+      </Hints>
+    </SourceProxy>
+
     <!-- ============================ 2c. conversions from O-buffers ====================== -->
 
     <SourceProxy name="OBufferToPoints"
@@ -1384,6 +1449,30 @@
         </Documentation>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="LevelOfDetail"
+                         command="SetLevelOfDetail"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          When the O-buffer's cells project to less than a pixel, render a coarser level of it
+          (Coarsen O-Buffer, built when first needed): a surface with several samples per
+          pixel shows only the nearest of them, so the others cost time and add nothing.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="LevelOfDetailCellPixels"
+                            command="SetLevelOfDetailCellPixels"
+                            number_of_elements="1"
+                            default_values="2.5">
+        <DoubleRangeDomain name="range" min="1" max="8" />
+        <Documentation>
+          The coarsest level whose cells project to at most this many pixels, where they are
+          largest, is rendered. The default, 2.5, coarsens once the finer level's cells are
+          under 1.25 pixels; 1 coarsens only below half a pixel.
+        </Documentation>
+      </DoubleVectorProperty>
+
       <IntVectorProperty name="UseLookupTableWarping"
                          command="SetUseLookupTableWarping"
                          number_of_elements="1"
@@ -1581,6 +1670,10 @@
             <Property name="SurfaceFootprint"
                       panel_visibility="advanced" />
             <Property name="VolumeFootprint"
+                      panel_visibility="advanced" />
+            <Property name="LevelOfDetail"
+                      panel_visibility="advanced" />
+            <Property name="LevelOfDetailCellPixels"
                       panel_visibility="advanced" />
             <Property name="UseLookupTableWarping"
                       panel_visibility="advanced" />

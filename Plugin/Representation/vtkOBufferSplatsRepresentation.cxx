@@ -423,6 +423,16 @@ void vtkOBufferSplatsRepresentation::SetSurfaceFootprint(double value)
   this->Mapper->SetSurfaceFootprint(value);
 }
 
+void vtkOBufferSplatsRepresentation::SetLevelOfDetail(bool value)
+{
+  this->Mapper->SetLevelOfDetail(value);
+}
+
+void vtkOBufferSplatsRepresentation::SetLevelOfDetailCellPixels(double value)
+{
+  this->Mapper->SetLevelOfDetailCellPixels(value);
+}
+
 void vtkOBufferSplatsRepresentation::SetSourceArrayName(const char* name)
 {
   this->Mapper->SetSourceArrayName(name);

@@ -76,6 +76,8 @@ public:
   void SetIntermixIntersectingGeometry(bool value);
   void SetVolumeFootprint(double value);
   void SetSurfaceFootprint(double value);
+  void SetLevelOfDetail(bool value);
+  void SetLevelOfDetailCellPixels(double value);
   void SetSourceArrayName(const char* name);
   void SetGradientMagnitudeArrayName(const char* name);
   ///@}

@@ -489,3 +489,68 @@ TEST(SplatMapperStability, MergeOrderDoesNotChangeTheImage)
   }
   EXPECT_GT(Psnr(images[0], images[1]), 40.0);
 }
+
+// The level of detail (paper §5): a sphere whose cells project to 0.42 pixels is drawn from
+// the level whose cells are at most LevelOfDetailCellPixels (2.5) pixels, level 2 (1.67
+// pixels), with a quarter of the warping or less and the same picture; with the eye inside
+// the bounds, with LevelOfDetail off, and for a new input the level follows the rule again.
+TEST(SplatMapperStability, LevelOfDetailWhereSamplesCrowdThePixels)
+{
+  auto sphereAt = [](int resolution) {
+    vtkNew<vtkSphereSource> source;
+    source->SetRadius(20.0);
+    source->SetThetaResolution(96);
+    source->SetPhiResolution(96);
+    vtkNew<vtkPolyDataToOBuffer> convert;
+    convert->SetInputConnection(source->GetOutputPort());
+    convert->SetResolution(resolution);
+    convert->Update();
+    auto ob = vtkSmartPointer<vtkOBuffer>::New();
+    ob->ShallowCopy(convert->GetOutput());
+    return ob;
+  };
+  Scene scene(sphereAt(256));
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(0.0, 0.9, 0.8, 0.6);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, 1.0);
+  scene.Property->SetColor(color);
+  scene.Property->SetScalarOpacity(opacity);
+  scene.Property->ShadeOn();
+  scene.Mapper->SetSurfaceComponent(0, true);
+  const double d[3] = { 0.3, 0.5, 0.81 };
+  // Parallel scale 30 on 160 pixels: 2.67 pixels per unit; cells of 40.6 / 256 units (the
+  // sphere's bounds over the resolution) are 0.42 pixels.
+  scene.View(d, 200.0, true);
+  EXPECT_TRUE(scene.Mapper->GetLevelOfDetail()); // the default
+  const auto coarse = scene.Render();
+  EXPECT_EQ(scene.Mapper->GetLastLevel(), 2);
+  const vtkIdType coarseWarped = scene.Mapper->GetLastSamplesWarped();
+  scene.Mapper->LevelOfDetailOff();
+  const auto full = scene.Render();
+  EXPECT_EQ(scene.Mapper->GetLastLevel(), 0);
+  EXPECT_LT(coarseWarped, scene.Mapper->GetLastSamplesWarped() / 4);
+  EXPECT_GT(Psnr(coarse, full), 30.0);
+  EXPECT_NEAR(Coverage(coarse), Coverage(full), 0.01 * Coverage(full));
+  EXPECT_TRUE(AllFinite(coarse));
+  scene.Mapper->LevelOfDetailOn();
+
+  // Coarsen only below half a pixel: level 1 (0.84 pixels).
+  scene.Mapper->SetLevelOfDetailCellPixels(1.0);
+  scene.Render();
+  EXPECT_EQ(scene.Mapper->GetLastLevel(), 1);
+  scene.Mapper->SetLevelOfDetailCellPixels(2.5);
+
+  // The eye at the centre, inside the samples' bounds: the input itself.
+  const double zero[3] = { 0.0, 0.0, 1e-3 };
+  scene.View(zero, 1.0);
+  scene.Render();
+  EXPECT_EQ(scene.Mapper->GetLastLevel(), 0);
+
+  // A new input drops the levels of the old one: cells of 0.84 pixels give level 1.
+  scene.Mapper->SetInputData(sphereAt(128));
+  scene.View(d, 200.0, true);
+  const auto second = scene.Render();
+  EXPECT_EQ(scene.Mapper->GetLastLevel(), 1);
+  EXPECT_GT(Psnr(second, full), 25.0);
+}

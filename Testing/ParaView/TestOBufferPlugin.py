@@ -197,6 +197,27 @@ worst = max(abs(a - b) for a, b in zip(obuffer_bounds, ply_bounds))
 check(worst <= bound,
       "O-buffer bounds %s differ from the PLY's %s by %g, more than the quantization bound %g"
       % (obuffer_bounds, ply_bounds, worst, bound))
+# A coarser level of it (Coarsen O-Buffer): fewer samples on cells twice as large, within the
+# scan's bounds grown by one coarse cell (a coarse sample stays in the cell of its samples).
+CoarsenOBuffer = globals()["CoarsenOBuffer"]
+coarse = CoarsenOBuffer(registrationName="bun000.coarse", Input=obuffer)
+coarse.UpdatePipeline()
+for error in take_errors():
+    check(False, "Coarsen O-Buffer: " + error)
+coarse_info = coarse.GetDataInformation()
+check(0 < coarse_info.GetNumberOfPoints() < 40256 / 2,
+      "Coarsen O-Buffer gives %d samples, expected between 1 and half of 40256"
+      % coarse_info.GetNumberOfPoints())
+coarse_spacing = [coarse_info.GetFieldDataInformation().GetArrayInformation(
+    "OBufferSpacing").GetComponentRange(c)[0] for c in range(3)]
+check(all(abs(s - 2 * expected_spacing) <= 1e-9 * expected_spacing for s in coarse_spacing),
+      "the coarse spacing is %s, expected %.10g" % (coarse_spacing, 2 * expected_spacing))
+coarse_bounds = coarse_info.GetBounds()
+check(all(coarse_bounds[2 * a] >= ply_bounds[2 * a] - 2 * expected_spacing and
+          coarse_bounds[2 * a + 1] <= ply_bounds[2 * a + 1] + 2 * expected_spacing
+          for a in range(3)),
+      "the coarse samples' bounds %s leave the scan's %s by more than one coarse cell"
+      % (coarse_bounds, ply_bounds))
 print("(c) 40256 samples; bounds within %.3g of the PLY's (bound %.3g = sqrt(3)/2 * 2^-%d * %.4g)"
       % (worst, bound, bits, expected_spacing), flush=True)
 
