@@ -61,7 +61,8 @@ ax.grid(True, which="both", alpha=0.3)
 
 ax = axes[1]
 bars = []
-for case, names in (("surface", ("obuffer_splats", "point_gaussian")),
+for case, names in (("surface", ("obuffer_splats", "obuffer_splats_full_resolution",
+                                 "point_gaussian")),
                     ("lut", ("ct_lut_on", "ct_lut_off", "surface_lut_on", "surface_lut_off")),
                     ("skipping", ("skipping_on", "skipping_off"))):
     for n in names:
@@ -118,7 +119,13 @@ lines.append("| (3) ours / GPU ray caster with depth peeling | %s | |"
              % ratio(o3, method("ct_bone_translucent", "gpu_ray_cast_depth_peeling")))
 o4, pg = method("surface", "obuffer_splats"), method("surface", "point_gaussian")
 lines.append("| (4) ours, surface (ms) | %.1f | <= 33 |" % (o4["median_s"] * 1000 if o4 else -1))
-lines.append("| (4) vtkPointGaussianMapper / ours | %s | > 10 |" % ratio(pg, o4))
+lines.append("| (4) vtkPointGaussianMapper / ours (level of detail %s, PSNR %s dB to full resolution) | %s | > 10 |"
+             % (o4.get("level", "?") if o4 else "?",
+                "%.1f" % o4["psnr_db"] if o4 and "psnr_db" in o4 else "n/a", ratio(pg, o4)))
+o4full = method("surface", "obuffer_splats_full_resolution")
+lines.append("| (4) ours at full resolution (ms) | %.1f | |"
+             % (o4full["median_s"] * 1000 if o4full else -1))
+lines.append("| (4) vtkPointGaussianMapper / ours at full resolution | %s | |" % ratio(pg, o4full))
 lines.append("| (5) LUT off / on, CT | %s | >= 1.25 |"
              % ratio(method("lut", "ct_lut_off"), method("lut", "ct_lut_on")))
 lines.append("| (5) LUT off / on, surface | %s | >= 1.25 |"

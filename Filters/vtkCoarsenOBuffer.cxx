@@ -81,11 +81,13 @@ bool IsStructureFieldArray(const char* name)
 vtkCoarsenOBuffer::vtkCoarsenOBuffer()
 {
   this->SetSourceArrayName("SourceId");
+  this->SetGradientMagnitudeArrayName("GradientMagnitude");
 }
 
 vtkCoarsenOBuffer::~vtkCoarsenOBuffer()
 {
   this->SetSourceArrayName(nullptr);
+  this->SetGradientMagnitudeArrayName(nullptr);
 }
 
 int vtkCoarsenOBuffer::RequestData(
@@ -182,8 +184,16 @@ int vtkCoarsenOBuffer::RequestData(
     }
     return v;
   };
+  // Volume samples (a finite gradient magnitude) carry their gradient as normals: they are
+  // averaged, never placed on tangent planes nor split into sheets.
+  vtkDataArray* gradient = this->GradientMagnitudeArrayName && *this->GradientMagnitudeArrayName
+    ? inPD->GetArray(this->GradientMagnitudeArrayName)
+    : nullptr;
+  auto isSurface = [&](vtkIdType id) {
+    return normals && !(gradient && std::isfinite(gradient->GetComponent(id, 0)));
+  };
   auto sheetOf = [&](const Vec3& first, vtkIdType id) {
-    return normals && obuffer::geometry::Dot(first, normalOf(id)) < SheetCosine ? 1 : 0;
+    return isSurface(id) && obuffer::geometry::Dot(first, normalOf(id)) < SheetCosine ? 1 : 0;
   };
   std::vector<vtkIdType> firstOut(static_cast<size_t>(groups) + 1, 0);
   vtkSMPTools::For(0, groups, [&](vtkIdType g0, vtkIdType g1) {
@@ -191,7 +201,7 @@ int vtkCoarsenOBuffer::RequestData(
     {
       const size_t s = groupStart[static_cast<size_t>(g)], e = groupStart[static_cast<size_t>(g) + 1];
       int sheets = 1;
-      if (normals)
+      if (isSurface(entries[s].Id))
       {
         const Vec3 first = normalOf(entries[s].Id);
         for (size_t k = s + 1; k < e && sheets == 1; ++k)
@@ -267,7 +277,8 @@ int vtkCoarsenOBuffer::RequestData(
       const std::uint64_t key = entries[s].Key;
       coarse.GridPoint(static_cast<std::int64_t>(key >> obuffer::LocalIndexBits),
         static_cast<std::uint32_t>(key & obuffer::LocalIndexMask), ijk);
-      const Vec3 firstNormal = normals ? normalOf(entries[s].Id) : Vec3::Zero();
+      const bool surface = isSurface(entries[s].Id);
+      const Vec3 firstNormal = surface ? normalOf(entries[s].Id) : Vec3::Zero();
       const vtkIdType sheets = firstOut[static_cast<size_t>(g) + 1] - firstOut[static_cast<size_t>(g)];
       for (int sheet = 0; sheet < sheets; ++sheet)
       {
@@ -291,7 +302,7 @@ int vtkCoarsenOBuffer::RequestData(
             u[a] = coarse.GridCoordinate(a, x[a]) - static_cast<double>(ijk[a]);
           }
           mean += u;
-          if (normals)
+          if (surface)
           {
             // The tangent plane in grid units: n . (S (y - u)) = 0, S the coarse spacing, so
             // that the quadric measures world distances on anisotropic grids too.
@@ -310,7 +321,7 @@ int vtkCoarsenOBuffer::RequestData(
         }
         mean = mean * (1.0 / static_cast<double>(count));
         Vec3 p = mean;
-        if (normals)
+        if (surface)
         {
           quadric.Minimize(mean, QuadricRankTolerance, p);
           for (int a = 0; a < 3; ++a)
@@ -409,4 +420,6 @@ void vtkCoarsenOBuffer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Levels: " << this->Levels << "\n";
   os << indent << "SourceArrayName: " << (this->SourceArrayName ? this->SourceArrayName : "(none)")
      << "\n";
+  os << indent << "GradientMagnitudeArrayName: "
+     << (this->GradientMagnitudeArrayName ? this->GradientMagnitudeArrayName : "(none)") << "\n";
 }

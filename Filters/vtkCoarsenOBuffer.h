@@ -10,10 +10,13 @@
  * decoded position. The samples of one coarse cell, one source (the point array
  * SourceArrayName, "SourceId" as vtkMergeOBuffers writes it; all samples are one source
  * without it) and one sheet become one coarse sample:
- * - Position: with unit normals (the active point normals, 3D grids), the point nearest to the
+ * - Position: for surface samples, those with unit normals (the active point normals, 3D
+ *   grids) and no finite value in GradientMagnitudeArrayName, the point nearest to the
  *   samples' tangent planes, the quadric of §3.1 (Lindstrom 2000) over the samples instead of
  *   the triangles, minimized by pseudo-inverse about the samples' mean where the planes leave
- *   it free (a flat patch); without normals (a volume), the mean. It is kept inside the coarse
+ *   it free (a flat patch), or the sample nearest to that point where the planes do not meet
+ *   (a fold); for volume samples (a CT's, whose normals are its gradients) and samples
+ *   without normals, the mean. It is kept inside the coarse
  *   cell and quantized with the input's bits per axis, so it is not resampled onto the grid:
  *   this is the paper's point that a low-resolution O-buffer places its samples where the
  *   geometry is, unlike a downsampled regular grid.
@@ -53,6 +56,13 @@ public:
   ///@}
 
   ///@{
+  /// The point array whose finite values mark volume samples ("GradientMagnitude", as
+  /// vtkImageDataToOBuffer writes it; vtkMergeOBuffers fills NaN for the other sources).
+  vtkSetStringMacro(GradientMagnitudeArrayName);
+  vtkGetStringMacro(GradientMagnitudeArrayName);
+  ///@}
+
+  ///@{
   /// The point array that keeps samples of different sources apart. Default "SourceId"; when
   /// the input has no such array every sample is one source.
   vtkSetStringMacro(SourceArrayName);
@@ -67,6 +77,7 @@ protected:
 
   int Levels = 1;
   char* SourceArrayName = nullptr;
+  char* GradientMagnitudeArrayName = nullptr;
 
 private:
   vtkCoarsenOBuffer(const vtkCoarsenOBuffer&) = delete;

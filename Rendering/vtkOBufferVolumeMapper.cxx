@@ -473,6 +473,7 @@ vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::S
     coarsen->SetInputData(fine.OBuffer);
     coarsen->SetLevels(wanted);
     coarsen->SetSourceArrayName(this->SourceArrayName);
+    coarsen->SetGradientMagnitudeArrayName(this->GradientMagnitudeArrayName);
     coarsen->Update();
     coarse.reset(new Level);
     coarse->OBuffer = coarsen->GetOutput();

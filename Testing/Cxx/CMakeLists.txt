@@ -37,6 +37,11 @@ obuffer_add_gtest(TestMergeOBuffers
   LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::CommonMath VTK::FiltersCore
     VTK::FiltersSources)
 
+obuffer_add_gtest(TestCoarsenOBuffer
+  SOURCES TestCoarsenOBuffer.cxx
+  LIBRARIES OBuffer::DataModel OBuffer::Filters VTK::CommonDataModel VTK::CommonMath
+    VTK::FiltersCore VTK::FiltersSources)
+
 obuffer_add_gtest(TestRangeGridReader
   SOURCES TestRangeGridReader.cxx
   LIBRARIES OBuffer::IO VTK::CommonMath VTK::IOGeometry VTK::IOPLY)

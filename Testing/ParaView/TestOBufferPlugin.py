@@ -208,8 +208,10 @@ coarse_info = coarse.GetDataInformation()
 check(0 < coarse_info.GetNumberOfPoints() < 40256 / 2,
       "Coarsen O-Buffer gives %d samples, expected between 1 and half of 40256"
       % coarse_info.GetNumberOfPoints())
-coarse_spacing = [coarse_info.GetFieldDataInformation().GetArrayInformation(
-    "OBufferSpacing").GetComponentRange(c)[0] for c in range(3)]
+coarse_array = coarse_info.GetFieldDataInformation().GetArrayInformation("OBufferSpacing")
+coarse_spacing = [v for c in range(coarse_array.GetNumberOfComponents() if coarse_array else 0)
+                  for v in coarse_array.GetComponentRange(c)]
+check(len(coarse_spacing) > 0, "the coarse O-buffer has no OBufferSpacing")
 check(all(abs(s - 2 * expected_spacing) <= 1e-9 * expected_spacing for s in coarse_spacing),
       "the coarse spacing is %s, expected %.10g" % (coarse_spacing, 2 * expected_spacing))
 coarse_bounds = coarse_info.GetBounds()
