@@ -381,7 +381,8 @@ int vtkCoarsenOBuffer::RequestData(
           length = std::sqrt(length);
           for (int j = 0; j < nc; ++j, ++c)
           {
-            double v = unit ? (length > 0.0 ? sums[c] / length : (j == 2 ? 1.0 : 0.0))
+            // (A merge fills NaN where a source lacks the array: the mean stays NaN.)
+            double v = unit ? (length > 0.0 ? sums[c] / length : sums[c])
                             : sums[c] / static_cast<double>(count);
             if (integral)
             {

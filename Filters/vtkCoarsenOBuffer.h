@@ -25,8 +25,9 @@
  *   so two surfaces never collapse into one point between them.
  * - Attributes: every point array of the input (not the O-buffer's own structure arrays) is
  *   averaged over the samples, per component; integral types are rounded to the nearest
- *   value; the normals are averaged and normalized. A volume's scalars thus become the box
- *   filter of the 2^Levels-cubed voxels of a coarse cell, at their centroid.
+ *   value; the normals are averaged and normalized (NaN, a merged source without normals,
+ *   stays NaN). A volume's scalars thus become the box filter of the 2^Levels-cubed voxels of
+ *   a coarse cell, at their centroid.
  * The output is nonuniform where a coarse cell holds several sources or sheets, uniform
  * otherwise; it is never adaptive (an adaptive input's samples are taken at their decoded
  * positions). Samples are in the render form's order; the output is the same on any number of
