@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkCoarsenOBuffer.h"
 
+#include "OBufferBulkAllocator.h"
 #include "OBufferGeometry.h"
 #include "OBufferGrid.h"
+#include "OBufferRadixSort.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkInformation.h"
@@ -40,27 +42,23 @@ constexpr double QuadricRankTolerance = 1e-3;
 /// Largest RMS distance (coarse cells) of a coarse sample from its samples' tangent planes.
 constexpr double PlaneErrorTolerance = 0.02;
 
-/// One input sample on its way to the coarse grid; sorting these groups the samples of a
-/// coarse cell and source, in input order.
+/// One input sample on its way to the coarse grid: sorting these by Group gathers the samples
+/// of a coarse cell and source, in input order (the sort is stable).
 struct Entry
 {
-  std::uint64_t Key; // coarse sort key, obuffer::InvalidKey when it cannot be placed
-  std::int64_t Source;
+  std::uint64_t Group; // coarse sort key << source bits | source - lowest source
   vtkIdType Id;
-  bool operator<(const Entry& o) const
-  {
-    if (this->Key != o.Key)
-    {
-      return this->Key < o.Key;
-    }
-    if (this->Source != o.Source)
-    {
-      return this->Source < o.Source;
-    }
-    return this->Id < o.Id;
-  }
-  bool SameGroup(const Entry& o) const { return this->Key == o.Key && this->Source == o.Source; }
 };
+
+int BitsFor(std::uint64_t v)
+{
+  int bits = 0;
+  for (; v; v >>= 1)
+  {
+    ++bits;
+  }
+  return bits;
+}
 
 bool IsStructureArray(const char* name)
 {
@@ -142,7 +140,35 @@ int vtkCoarsenOBuffer::RequestData(
   }
 
   // 1. Each sample's coarse grid point and source, then the samples grouped by them.
-  std::vector<Entry> entries(static_cast<size_t>(n));
+  double sourceRange[2] = { 0.0, 0.0 };
+  if (source && n > 0)
+  {
+    source->GetRange(sourceRange, 0);
+    if (!(sourceRange[1] >= sourceRange[0])) // no finite value
+    {
+      sourceRange[0] = sourceRange[1] = 0.0;
+    }
+  }
+  const int keyBits =
+    BitsFor(static_cast<std::uint64_t>(coarse.NumberOfBricks()) << obuffer::LocalIndexBits);
+  const double sourceSpan = sourceRange[1] - sourceRange[0];
+  int sourceBits = 0;
+  if (source && !(sourceSpan < std::ldexp(1.0, std::min(62, 64 - keyBits))))
+  {
+    vtkWarningMacro("The source array '" << this->SourceArrayName << "' spans too wide a range ("
+                                         << sourceRange[0] << " .. " << sourceRange[1]
+                                         << "); every sample is one source.");
+    source = nullptr;
+  }
+  else if (source)
+  {
+    sourceBits = BitsFor(static_cast<std::uint64_t>(std::llround(sourceSpan)));
+  }
+  const double lowestSource = std::round(sourceRange[0]);
+  const std::uint64_t invalid = std::numeric_limits<std::uint64_t>::max();
+  // Bulk memory (obuffer::BulkVector): no zeroing of what is written next, and the blocks come
+  // back from the allocator's cache on the next coarsening.
+  obuffer::BulkVector<Entry> entries(static_cast<size_t>(n));
   vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
     double x[3], offset[3];
     std::int64_t ijk[3];
@@ -150,22 +176,40 @@ int vtkCoarsenOBuffer::RequestData(
     {
       Entry& entry = entries[static_cast<size_t>(i)];
       positions->GetTypedTuple(i, x);
-      entry.Key = coarse.Locate(x, ijk, offset) ? coarse.SortKey(ijk) : obuffer::InvalidKey;
-      const double s = source ? source->GetComponent(i, 0) : 0.0;
-      entry.Source = std::isfinite(s) && std::fabs(s) < 9e18 ? std::llround(s) : 0;
+      std::uint64_t rank = 0;
+      if (source)
+      {
+        const double v = source->GetComponent(i, 0);
+        // (NaN, a merged sample without a source id, counts as the lowest.)
+        rank = std::isfinite(v)
+          ? static_cast<std::uint64_t>(
+              std::max(0.0, std::min(sourceSpan, std::round(v) - lowestSource)))
+          : 0;
+      }
+      entry.Group =
+        coarse.Locate(x, ijk, offset) ? (coarse.SortKey(ijk) << sourceBits) | rank : invalid;
       entry.Id = i;
     }
   });
   this->UpdateProgress(0.25);
-  vtkSMPTools::Sort(entries.begin(), entries.end());
-  while (!entries.empty() && entries.back().Key == obuffer::InvalidKey)
+  // (A valid O-buffer has no sample outside its grid, so none that the coarse grid misses.)
+  entries.erase(std::remove_if(entries.begin(), entries.end(),
+                  [&](const Entry& e) { return e.Group == invalid; }),
+    entries.end());
   {
-    entries.pop_back(); // (a valid O-buffer has none: its samples are inside its grid)
+    obuffer::BulkVector<Entry> spare(entries.size());
+    const Entry* sorted = obuffer::RadixSort(entries.data(), spare.data(),
+      static_cast<std::int64_t>(entries.size()), keyBits + sourceBits,
+      [](const Entry& e) { return e.Group; });
+    if (sorted != entries.data())
+    {
+      entries.swap(spare);
+    }
   }
   std::vector<size_t> groupStart;
   for (size_t k = 0; k < entries.size(); ++k)
   {
-    if (k == 0 || !entries[k].SameGroup(entries[k - 1]))
+    if (k == 0 || entries[k].Group != entries[k - 1].Group)
     {
       groupStart.push_back(k);
     }
@@ -274,7 +318,7 @@ int vtkCoarsenOBuffer::RequestData(
     for (vtkIdType g = g0; g < g1; ++g)
     {
       const size_t s = groupStart[static_cast<size_t>(g)], e = groupStart[static_cast<size_t>(g) + 1];
-      const std::uint64_t key = entries[s].Key;
+      const std::uint64_t key = entries[s].Group >> sourceBits;
       coarse.GridPoint(static_cast<std::int64_t>(key >> obuffer::LocalIndexBits),
         static_cast<std::uint32_t>(key & obuffer::LocalIndexMask), ijk);
       const bool surface = isSurface(entries[s].Id);
