@@ -1458,6 +1458,8 @@
           When the O-buffer's cells project to less than a pixel, render a coarser level of it
           (Coarsen O-Buffer, built when first needed): a surface with several samples per
           pixel shows only the nearest of them, so the others cost time and add nothing.
+          Only O-buffers whose components are all surfaces are coarsened (a volume's coarse
+          level averages its scalars before classification, and thin structures would break up).
         </Documentation>
       </IntVectorProperty>
 

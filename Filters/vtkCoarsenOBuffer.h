@@ -33,8 +33,11 @@
  * positions). Samples are in the render form's order; the output is the same on any number of
  * threads. Field data that is not O-buffer structure (SourceNames, ...) is passed on.
  *
- * vtkOBufferVolumeMapper builds these levels itself for its level of detail
- * (LevelOfDetailCellPixels); the filter is public so that a pipeline can store or inspect them.
+ * For volumes the averaging comes before classification (the mapper classifies the coarse
+ * scalars), so a structure a few voxels thin, averaged with the air around it, can fall under
+ * a transfer function's threshold; vtkOBufferVolumeMapper therefore coarsens surfaces only for
+ * its level of detail (LevelOfDetailCellPixels), building the levels with this filter. The
+ * filter is public so that a pipeline can store or inspect them.
  */
 #ifndef vtkCoarsenOBuffer_h
 #define vtkCoarsenOBuffer_h

@@ -429,6 +429,16 @@ vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::S
   {
     return fine;
   }
+  // Surfaces only: a volume's coarse level averages its scalars before they are classified,
+  // so thin structures (a few voxels across, against air) fall under the transfer function's
+  // threshold and break up into stripes; volumes stay at full resolution.
+  for (int c = 0; c < fine.MaterialsUsed; ++c)
+  {
+    if (!this->SurfaceComponent[c])
+    {
+      return fine;
+    }
+  }
   // The projected size of an input cell where it is largest: at the corner of the samples'
   // bounds nearest to the eye (clip w is affine, so its minimum over the box is at a corner).
   double bounds[6];

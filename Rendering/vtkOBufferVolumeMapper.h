@@ -133,7 +133,9 @@ public:
    * level's cells are under 1.25 pixels where they are largest: a surface then puts about two
    * samples or more on each pixel (more where it is seen at an angle), of which the pixel shows
    * the nearest, so the others cost time and add nothing. Set it to 1 to coarsen only below
-   * half a pixel. Default on.
+   * half a pixel. Only O-buffers whose components are all surfaces (SetSurfaceComponent) are
+   * coarsened: a volume's coarse level averages scalars before classification, and thin
+   * structures then fall under the transfer function's threshold. Default on.
    */
   vtkSetMacro(LevelOfDetail, bool);
   vtkGetMacro(LevelOfDetail, bool);

@@ -493,7 +493,8 @@ TEST(SplatMapperStability, MergeOrderDoesNotChangeTheImage)
 // The level of detail (paper §5): a sphere whose cells project to 0.42 pixels is drawn from
 // the level whose cells are at most LevelOfDetailCellPixels (2.5) pixels, level 2 (1.67
 // pixels), with a quarter of the warping or less and the same picture; with the eye inside
-// the bounds, with LevelOfDetail off, and for a new input the level follows the rule again.
+// the bounds, with LevelOfDetail off, and for a new input the level follows the rule again; a
+// volume keeps its full resolution.
 TEST(SplatMapperStability, LevelOfDetailWhereSamplesCrowdThePixels)
 {
   auto sphereAt = [](int resolution) {
@@ -553,4 +554,17 @@ TEST(SplatMapperStability, LevelOfDetailWhereSamplesCrowdThePixels)
   const auto second = scene.Render();
   EXPECT_EQ(scene.Mapper->GetLastLevel(), 1);
   EXPECT_GT(Psnr(second, full), 25.0);
+
+  // A volume is never coarsened (its coarse level would average scalars before they are
+  // classified): the ball's cells at 0.27 pixels (parallel scale 300) stay at level 0; the
+  // same samples drawn as a surface are coarsened.
+  Scene volume(Ball());
+  volume.View(d, 200.0, true);
+  volume.Renderer->GetActiveCamera()->SetParallelScale(300.0);
+  volume.Render();
+  EXPECT_EQ(volume.Mapper->GetLastLevel(), 0);
+  EXPECT_GT(volume.Mapper->GetLastSamplesSplatted(), 0);
+  volume.Mapper->SetSurfaceComponent(0, true);
+  volume.Render();
+  EXPECT_EQ(volume.Mapper->GetLastLevel(), 3);
 }
