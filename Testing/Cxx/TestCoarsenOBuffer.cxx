@@ -399,9 +399,8 @@ TEST(CoarsenOBuffer, SphereSurfaceStaysOnTheSphereWithoutHoles)
   EXPECT_EQ(emptyCells, 0) << "input samples whose coarse cell holds no output sample";
 }
 
-// A volume of a linear field without normals (the header's "without normals (a volume), the
-// mean"): the coarse samples are the box filter of their voxels, at the voxels' centroid. With
-// the converter's gradient normals, the same cells.
+// A volume of a linear field without normals: the coarse samples are the box filter of their
+// voxels, at the voxels' centroid; with the converter's gradient normals, the same cells.
 TEST(CoarsenOBuffer, VolumeOfALinearFieldIsItsBoxFilter)
 {
   auto fine = LinearVolume();
