@@ -4,10 +4,17 @@
 #define OBufferTestUtilities_h
 
 #include "vtkCommand.h"
+#include "vtkDataArray.h"
 #include "vtkExecutive.h"
+#include "vtkFieldData.h"
+#include "vtkOBuffer.h"
 #include "vtkObject.h"
+#include "vtkPointData.h"
 #include "vtkSmartPointer.h"
 
+#include <gtest/gtest.h>
+
+#include <cmath>
 #include <string>
 
 namespace obuffer_test
@@ -51,6 +58,44 @@ public:
   std::string AllErrors;
   std::string LastWarning;
 };
+
+/// Bit-exact equality of two O-buffers (NaN equals NaN): grid, every point array, the brick
+/// table; for the tests that compare runs on one and on two threads.
+inline void ExpectIdentical(vtkOBuffer* a, vtkOBuffer* b)
+{
+  ASSERT_EQ(a->GetNumberOfSamples(), b->GetNumberOfSamples());
+  for (int k = 0; k < 3; ++k)
+  {
+    EXPECT_EQ(a->GetOrigin()[k], b->GetOrigin()[k]);
+    EXPECT_EQ(a->GetSpacing()[k], b->GetSpacing()[k]);
+    EXPECT_EQ(a->GetDimensions()[k], b->GetDimensions()[k]);
+  }
+  auto same = [](vtkDataArray* x, vtkDataArray* y, const std::string& name)
+  {
+    ASSERT_NE(x, nullptr) << name;
+    ASSERT_NE(y, nullptr) << name;
+    ASSERT_EQ(x->GetDataType(), y->GetDataType()) << name;
+    ASSERT_EQ(x->GetNumberOfValues(), y->GetNumberOfValues()) << name;
+    const int nc = x->GetNumberOfComponents();
+    for (vtkIdType v = 0; v < x->GetNumberOfValues(); ++v)
+    {
+      const double p = x->GetComponent(v / nc, v % nc);
+      const double q = y->GetComponent(v / nc, v % nc);
+      ASSERT_TRUE(p == q || (std::isnan(p) && std::isnan(q))) << name << " value " << v;
+    }
+  };
+  ASSERT_EQ(a->GetPointData()->GetNumberOfArrays(), b->GetPointData()->GetNumberOfArrays());
+  for (int i = 0; i < a->GetPointData()->GetNumberOfArrays(); ++i)
+  {
+    vtkDataArray* x = a->GetPointData()->GetArray(i);
+    same(x, b->GetPointData()->GetArray(x->GetName()), x->GetName());
+  }
+  for (const char* name : { vtkOBuffer::BrickKeysArrayName(), vtkOBuffer::BrickStartsArrayName() })
+  {
+    same(a->GetFieldData()->GetArray(name), b->GetFieldData()->GetArray(name), name);
+  }
+}
+
 } // namespace obuffer_test
 
 #endif

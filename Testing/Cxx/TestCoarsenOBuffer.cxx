@@ -161,42 +161,6 @@ vtkSmartPointer<vtkOBuffer> LinearVolume()
   return ob;
 }
 
-/// Bit-exact equality of two O-buffers: grid, every point array, the brick table.
-void ExpectIdentical(vtkOBuffer* a, vtkOBuffer* b)
-{
-  ASSERT_EQ(a->GetNumberOfSamples(), b->GetNumberOfSamples());
-  for (int k = 0; k < 3; ++k)
-  {
-    EXPECT_EQ(a->GetOrigin()[k], b->GetOrigin()[k]);
-    EXPECT_EQ(a->GetSpacing()[k], b->GetSpacing()[k]);
-    EXPECT_EQ(a->GetDimensions()[k], b->GetDimensions()[k]);
-  }
-  auto same = [](vtkDataArray* x, vtkDataArray* y, const std::string& name)
-  {
-    ASSERT_NE(x, nullptr) << name;
-    ASSERT_NE(y, nullptr) << name;
-    ASSERT_EQ(x->GetDataType(), y->GetDataType()) << name;
-    ASSERT_EQ(x->GetNumberOfValues(), y->GetNumberOfValues()) << name;
-    const int nc = x->GetNumberOfComponents();
-    for (vtkIdType v = 0; v < x->GetNumberOfValues(); ++v)
-    {
-      const double p = x->GetComponent(v / nc, v % nc);
-      const double q = y->GetComponent(v / nc, v % nc);
-      ASSERT_TRUE(p == q || (std::isnan(p) && std::isnan(q))) << name << " value " << v;
-    }
-  };
-  ASSERT_EQ(a->GetPointData()->GetNumberOfArrays(), b->GetPointData()->GetNumberOfArrays());
-  for (int i = 0; i < a->GetPointData()->GetNumberOfArrays(); ++i)
-  {
-    vtkDataArray* x = a->GetPointData()->GetArray(i);
-    same(x, b->GetPointData()->GetArray(x->GetName()), x->GetName());
-  }
-  for (const char* name : { vtkOBuffer::BrickKeysArrayName(), vtkOBuffer::BrickStartsArrayName() })
-  {
-    same(a->GetFieldData()->GetArray(name), b->GetFieldData()->GetArray(name), name);
-  }
-}
-
 /// Coarsen a volume of the linear field one level: one sample per coarse cell that holds
 /// voxels (counted here: the coarse grid points nearest to the decoded voxels, 17 per axis, as
 /// coarse point I holds voxels 2I - 1 and 2I, point 0 voxel 0, point 16 voxel 31), and, when
@@ -734,7 +698,7 @@ TEST(CoarsenOBuffer, SameResultOnOneAndTwoThreads)
                             << vtkSMPTools::GetBackend() << ")";
       ASSERT_EQ(one.Errors + two.Errors, 0) << one.AllErrors << two.AllErrors;
       ASSERT_GT(one.Output->GetNumberOfSamples(), 500); // the volume, two levels up: 9^3
-      ExpectIdentical(one.Output, two.Output);
+      obuffer_test::ExpectIdentical(one.Output, two.Output);
     }
   }
 }

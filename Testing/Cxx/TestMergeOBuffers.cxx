@@ -237,33 +237,6 @@ std::map<std::array<int, 3>, std::multiset<int>> SourcesPerCell(vtkOBuffer* ob)
   return cells;
 }
 
-/// Bit-exact equality of every point array of two O-buffers, and of their grids.
-void ExpectIdentical(vtkOBuffer* a, vtkOBuffer* b)
-{
-  ASSERT_EQ(a->GetNumberOfSamples(), b->GetNumberOfSamples());
-  for (int k = 0; k < 3; ++k)
-  {
-    EXPECT_EQ(a->GetOrigin()[k], b->GetOrigin()[k]);
-    EXPECT_EQ(a->GetSpacing()[k], b->GetSpacing()[k]);
-    EXPECT_EQ(a->GetDimensions()[k], b->GetDimensions()[k]);
-  }
-  ASSERT_EQ(a->GetPointData()->GetNumberOfArrays(), b->GetPointData()->GetNumberOfArrays());
-  for (int i = 0; i < a->GetPointData()->GetNumberOfArrays(); ++i)
-  {
-    vtkDataArray* x = a->GetPointData()->GetArray(i);
-    vtkDataArray* y = b->GetPointData()->GetArray(x->GetName());
-    ASSERT_NE(y, nullptr) << x->GetName();
-    ASSERT_EQ(x->GetDataType(), y->GetDataType()) << x->GetName();
-    for (vtkIdType v = 0; v < x->GetNumberOfValues(); ++v)
-    {
-      const int nc = x->GetNumberOfComponents();
-      const double p = x->GetComponent(v / nc, v % nc);
-      const double q = y->GetComponent(v / nc, v % nc);
-      ASSERT_TRUE(p == q || (std::isnan(p) && std::isnan(q))) << x->GetName() << " value " << v;
-    }
-  }
-}
-
 const double Lo[3] = { 0.0, 0.0, 0.0 };
 const double Hi[3] = { 1.0, 1.0, 1.0 };
 } // namespace
@@ -993,6 +966,6 @@ TEST(MergeOBuffers, SameResultOnOneAndTwoThreads)
     {
       EXPECT_GT(one.Removed, 1000);
     }
-    ExpectIdentical(one.Output, two.Output);
+    obuffer_test::ExpectIdentical(one.Output, two.Output);
   }
 }

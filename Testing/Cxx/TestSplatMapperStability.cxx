@@ -103,6 +103,19 @@ struct Scene
     this->Window->AddRenderer(this->Renderer);
   }
 
+  /// Component 0 as an opaque, shaded surface of one colour.
+  void DrawAsOpaqueSurface()
+  {
+    vtkNew<vtkColorTransferFunction> color;
+    color->AddRGBPoint(0.0, 0.9, 0.8, 0.6);
+    vtkNew<vtkPiecewiseFunction> opacity;
+    opacity->AddPoint(0.0, 1.0);
+    this->Property->SetColor(color);
+    this->Property->SetScalarOpacity(opacity);
+    this->Property->ShadeOn();
+    this->Mapper->SetSurfaceComponent(0, true);
+  }
+
   /// Look at the origin from `direction` at `distance`.
   void View(const double direction[3], double distance, bool parallel = false)
   {
@@ -417,14 +430,7 @@ TEST(SplatMapperStability, OpaqueFrontHidesTheBricksBehindIt)
   convert->SetResolution(128);
   convert->Update();
   Scene scene(convert->GetOutput());
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(0.0, 0.9, 0.8, 0.6);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(0.0, 1.0);
-  scene.Property->SetColor(color);
-  scene.Property->SetScalarOpacity(opacity);
-  scene.Property->ShadeOn();
-  scene.Mapper->SetSurfaceComponent(0, true);
+  scene.DrawAsOpaqueSurface();
   scene.Window->SetSize(320, 320);
   const double d[3] = { 0.3, 0.5, 0.81 };
   scene.View(d, 90.0);
@@ -511,14 +517,7 @@ TEST(SplatMapperStability, LevelOfDetailWhereSamplesCrowdThePixels)
     return ob;
   };
   Scene scene(sphereAt(256));
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(0.0, 0.9, 0.8, 0.6);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(0.0, 1.0);
-  scene.Property->SetColor(color);
-  scene.Property->SetScalarOpacity(opacity);
-  scene.Property->ShadeOn();
-  scene.Mapper->SetSurfaceComponent(0, true);
+  scene.DrawAsOpaqueSurface();
   const double d[3] = { 0.3, 0.5, 0.81 };
   // Parallel scale 30 on 160 pixels: 2.67 pixels per unit; cells of 40.6 / 256 units (the
   // sphere's bounds over the resolution) are 0.42 pixels.
