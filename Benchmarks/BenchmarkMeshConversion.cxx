@@ -597,6 +597,8 @@ struct Method
   std::function<void(Json&, Summary&)> Describe; // untimed, after the last round
   Timing Wall;
   Timing Cpu;
+  Timing System;                    // the kernel's share of Cpu (page faults, mostly)
+  std::vector<double> MinorFaults;  // per run
   Summary Result;
   std::string Failure; // what a run threw (std::bad_alloc, ...); the method stops there
 };
@@ -614,21 +616,29 @@ void MeasureInterleaved(std::vector<Method>& methods, int runs)
       {
         continue;
       }
-      double wall = 0.0, cpu = 0.0;
+      double wall = 0.0, cpu = 0.0, system = 0.0, faults = 0.0;
       try
       {
         m.Prepare();
+        rusage u0, u1;
+        getrusage(RUSAGE_SELF, &u0);
         const double c0 = CpuSeconds();
         const double t0 = WallSeconds();
         m.Run();
         wall = WallSeconds() - t0;
         cpu = CpuSeconds() - c0;
+        getrusage(RUSAGE_SELF, &u1);
+        system = static_cast<double>(u1.ru_stime.tv_sec - u0.ru_stime.tv_sec) +
+          1e-6 * static_cast<double>(u1.ru_stime.tv_usec - u0.ru_stime.tv_usec);
+        faults = static_cast<double>(u1.ru_minflt - u0.ru_minflt);
       }
       catch (const std::exception& e)
       {
         m.Failure = e.what();
         m.Wall.Seconds.clear();
         m.Cpu.Seconds.clear();
+        m.System.Seconds.clear();
+        m.MinorFaults.clear();
         std::cerr << "[mesh] " << m.Name << " failed: " << m.Failure << std::endl;
         continue;
       }
@@ -636,6 +646,8 @@ void MeasureInterleaved(std::vector<Method>& methods, int runs)
       {
         m.Wall.Seconds.push_back(wall);
         m.Cpu.Seconds.push_back(cpu);
+        m.System.Seconds.push_back(system);
+        m.MinorFaults.push_back(faults);
       }
     }
   }
@@ -655,6 +667,8 @@ void MeasureAndDescribe(Json& json, std::vector<Method>& methods, int runs)
     json.Value("method", m.Name);
     WriteTiming(json, "time", m.Wall);
     WriteTiming(json, "cpu_time", m.Cpu);
+    WriteTiming(json, "system_time", m.System);
+    json.Values("minor_faults", m.MinorFaults);
     if (m.Failure.empty())
     {
       m.Describe(json, m.Result);
