@@ -1002,6 +1002,17 @@
         </Documentation>
       </StringVectorProperty>
 
+      <StringVectorProperty name="GradientMagnitudeArrayName"
+                            command="SetGradientMagnitudeArrayName"
+                            number_of_elements="1"
+                            default_values="GradientMagnitude"
+                            panel_visibility="advanced">
+        <Documentation>
+          The point array whose finite values mark volume samples (Volume To O-Buffer writes
+          GradientMagnitude): they are averaged, not placed on their gradients' planes.
+        </Documentation>
+      </StringVectorProperty>
+
       <Hints>
         <ShowInMenu category="O-Buffer" />
         <RepresentationType view="RenderView" type="O-Buffer Splats" />
