@@ -216,6 +216,10 @@ def median_frame(window, frames=5):
     return sorted(times)[len(times) // 2]
 
 
+def frame_ms(seconds):
+    return f"{seconds * 1e3:.1f} ms"
+
+
 def meshes(data, out, report):
     """The Stanford bunny mesh as a uniform O-buffer, measured against the exact mesh."""
     reader = vtkOBJReader()
@@ -257,6 +261,31 @@ def meshes(data, out, report):
             save_window(window, os.path.join(out, "bunny_mesh_256_splats.png"))
             report.append(f"  image: bunny_mesh_256_splats.png (vtkOBufferVolumeMapper, 600^2, "
                           f"{frame * 1e3:.1f} ms a frame)")
+        else:
+            # The level of detail (paper 5): seen from afar, the 512 cells are under a pixel and
+            # the mapper draws a coarser level of the O-buffer (vtkCoarsenOBuffer).
+            prop = vtkVolumeProperty()
+            constant_functions(prop, 0, (0.9, 0.8, 0.6), 1.0)
+            prop.ShadeOn()
+            window, mapper, _ = splat_window(ob, prop, [0], size=400, zoom=1.0)
+            frames, images, levels = [], [], []
+            for lod in (True, False):
+                mapper.SetLevelOfDetail(lod)
+                frames.append(median_frame(window))
+                levels.append(mapper.GetLastLevel())
+                grab = vtkWindowToImageFilter()
+                grab.SetInput(window)
+                grab.Update()
+                images.append(vtk_to_numpy(grab.GetOutput().GetPointData().GetScalars())
+                              .astype(float) / 255.0)
+                if lod:
+                    save_window(window, os.path.join(out, "bunny_mesh_512_level_of_detail.png"))
+            mse = float(np.mean((images[0] - images[1]) ** 2))
+            psnr = 10.0 * math.log10(1.0 / mse) if mse > 0 else float("inf")
+            report.append(f"  image: bunny_mesh_512_level_of_detail.png (400^2): level "
+                          f"{levels[0]} of detail, {frame_ms(frames[0])} a frame, against "
+                          f"{frame_ms(frames[1])} at full resolution; PSNR {psnr:.1f} dB between "
+                          f"the two images")
 
 
 def hybrid(data, out, report):
