@@ -528,7 +528,6 @@ int main(int argc, char* argv[])
     actor->GetProperty()->SetColor(0.9, 0.8, 0.6);
     pg.Renderer->AddActor(actor);
     Timing p = Orbit("point_gaussian", pg);
-    full.PsnrToReference = -1;
     c.Methods = { o, full, p };
     if (wanted(4))
     {

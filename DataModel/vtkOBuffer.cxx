@@ -19,9 +19,25 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 vtkStandardNewMacro(vtkOBuffer);
+
+bool vtkOBuffer::IsStructurePointArrayName(const char* name)
+{
+  return name &&
+    (!strcmp(name, OffsetsArrayName()) || !strcmp(name, LocalIndexArrayName()) ||
+      !strcmp(name, LevelsArrayName()));
+}
+
+bool vtkOBuffer::IsStructureFieldArrayName(const char* name)
+{
+  return name &&
+    (!strcmp(name, OriginArrayName()) || !strcmp(name, SpacingArrayName()) ||
+      !strcmp(name, DimensionsArrayName()) || !strcmp(name, BitsPerAxisArrayName()) ||
+      !strcmp(name, BrickKeysArrayName()) || !strcmp(name, BrickStartsArrayName()));
+}
 
 namespace
 {

@@ -71,6 +71,10 @@ public:
   static const char* BitsPerAxisArrayName() { return "OBufferBitsPerAxis"; }
   static const char* BrickKeysArrayName() { return "OBufferBrickKeys"; }
   static const char* BrickStartsArrayName() { return "OBufferBrickStarts"; }
+  /// Whether a point array (offsets, local indices, levels) or a field array (the grid and
+  /// brick tables) of this name is O-buffer structure rather than a per-sample attribute.
+  static bool IsStructurePointArrayName(const char* name);
+  static bool IsStructureFieldArrayName(const char* name);
   ///@}
 
   ///@{

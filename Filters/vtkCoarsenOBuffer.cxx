@@ -60,20 +60,6 @@ int BitsFor(std::uint64_t v)
   return bits;
 }
 
-bool IsStructureArray(const char* name)
-{
-  const std::string s = name ? name : "";
-  return s == vtkOBuffer::OffsetsArrayName() || s == vtkOBuffer::LocalIndexArrayName() ||
-    s == vtkOBuffer::LevelsArrayName();
-}
-
-bool IsStructureFieldArray(const char* name)
-{
-  const std::string s = name ? name : "";
-  return s == vtkOBuffer::OriginArrayName() || s == vtkOBuffer::SpacingArrayName() ||
-    s == vtkOBuffer::DimensionsArrayName() || s == vtkOBuffer::BitsPerAxisArrayName() ||
-    s == vtkOBuffer::BrickKeysArrayName() || s == vtkOBuffer::BrickStartsArrayName();
-}
 } // namespace
 
 vtkCoarsenOBuffer::vtkCoarsenOBuffer()
@@ -276,7 +262,7 @@ int vtkCoarsenOBuffer::RequestData(
   {
     vtkAbstractArray* a = inPD->GetAbstractArray(k);
     const char* name = a ? a->GetName() : nullptr;
-    if (!name || !*name || IsStructureArray(name))
+    if (!name || !*name || vtkOBuffer::IsStructurePointArrayName(name))
     {
       continue;
     }
@@ -324,8 +310,20 @@ int vtkCoarsenOBuffer::RequestData(
       const bool surface = isSurface(entries[s].Id);
       const Vec3 firstNormal = surface ? normalOf(entries[s].Id) : Vec3::Zero();
       const vtkIdType sheets = firstOut[static_cast<size_t>(g) + 1] - firstOut[static_cast<size_t>(g)];
+      // A member's position in coarse grid units from the group's grid point; whether it is
+      // on this sheet (a group of one sheet needs no test).
+      auto local = [&](vtkIdType id) {
+        positions->GetTypedTuple(id, x);
+        Vec3 u = Vec3::Zero();
+        for (int a = 0; a < coarse.Dimension; ++a)
+        {
+          u[a] = coarse.GridCoordinate(a, x[a]) - static_cast<double>(ijk[a]);
+        }
+        return u;
+      };
       for (int sheet = 0; sheet < sheets; ++sheet)
       {
+        auto onSheet = [&](vtkIdType id) { return sheets == 1 || sheetOf(firstNormal, id) == sheet; };
         // Positions in coarse grid units from the group's grid point.
         Vec3 mean = Vec3::Zero();
         Quadric quadric;
@@ -334,17 +332,12 @@ int vtkCoarsenOBuffer::RequestData(
         for (size_t k = s; k < e; ++k)
         {
           const vtkIdType id = entries[k].Id;
-          if (sheetOf(firstNormal, id) != sheet)
+          if (!onSheet(id))
           {
             continue;
           }
           ++count;
-          positions->GetTypedTuple(id, x);
-          Vec3 u = Vec3::Zero();
-          for (int a = 0; a < coarse.Dimension; ++a)
-          {
-            u[a] = coarse.GridCoordinate(a, x[a]) - static_cast<double>(ijk[a]);
-          }
+          const Vec3 u = local(id);
           mean += u;
           if (surface)
           {
@@ -383,16 +376,11 @@ int vtkCoarsenOBuffer::RequestData(
             for (size_t k = s; k < e; ++k)
             {
               const vtkIdType id = entries[k].Id;
-              if (sheetOf(firstNormal, id) != sheet)
+              if (!onSheet(id))
               {
                 continue;
               }
-              positions->GetTypedTuple(id, x);
-              Vec3 u = Vec3::Zero();
-              for (int a = 0; a < coarse.Dimension; ++a)
-              {
-                u[a] = coarse.GridCoordinate(a, x[a]) - static_cast<double>(ijk[a]);
-              }
+              const Vec3 u = local(id);
               const Vec3 d = u - p;
               const double d2 = obuffer::geometry::Dot(d, d);
               if (d2 < best)
@@ -449,7 +437,7 @@ int vtkCoarsenOBuffer::RequestData(
   for (int k = 0; inFD && k < inFD->GetNumberOfArrays(); ++k)
   {
     vtkAbstractArray* a = inFD->GetAbstractArray(k);
-    if (a && a->GetName() && !IsStructureFieldArray(a->GetName()) &&
+    if (a && a->GetName() && !vtkOBuffer::IsStructureFieldArrayName(a->GetName()) &&
       !output->GetFieldData()->GetAbstractArray(a->GetName()))
     {
       output->GetFieldData()->AddArray(a);

@@ -113,17 +113,6 @@ vtkIdType FirstNonFinitePoint(vtkPoints* points)
   return first.load() == n ? -1 : first.load();
 }
 
-/// Per-sample refinement levels of an adaptive O-buffer (its offsets have bits + level bits).
-const char* const LevelsArrayName = "OBufferLevels";
-
-bool IsStructureArray(const char* name)
-{
-  return name &&
-    (std::string(name) == vtkOBuffer::OffsetsArrayName() ||
-      std::string(name) == vtkOBuffer::LocalIndexArrayName() ||
-      std::string(name) == LevelsArrayName);
-}
-
 bool IsFloating(int type)
 {
   return type == VTK_FLOAT || type == VTK_DOUBLE;
@@ -192,7 +181,7 @@ void ForEachSample(vtkOBuffer* ob, const F& f)
   const int type = offsets->GetDataType();
   const void* raw = offsets->GetVoidPointer(0);
   auto* levelsArray =
-    vtkUnsignedCharArray::SafeDownCast(ob->GetPointData()->GetAbstractArray(LevelsArrayName));
+    vtkUnsignedCharArray::SafeDownCast(ob->GetPointData()->GetAbstractArray(vtkOBuffer::LevelsArrayName()));
   const unsigned char* levels =
     levelsArray && levelsArray->GetNumberOfTuples() == ob->GetNumberOfSamples()
     ? levelsArray->GetPointer(0)
@@ -947,7 +936,7 @@ bool vtkMergeOBuffers::MergeAttributes(const std::vector<MergeInput>& records,
     {
       vtkAbstractArray* a = pd->GetAbstractArray(k);
       const char* name = a ? a->GetName() : nullptr;
-      if (!name || !*name || IsStructureArray(name) ||
+      if (!name || !*name || vtkOBuffer::IsStructurePointArrayName(name) ||
         std::string(name) == SourceIdArrayName())
       {
         continue;
