@@ -17,6 +17,7 @@
 
 #include <numeric>
 #include <string>
+#include <vector>
 
 vtkStandardNewMacro(vtkOBufferToPolyData);
 
@@ -38,6 +39,24 @@ void Decode(vtkOBufferPositionArray* positions, T* out, vtkIdType n)
       out[3 * i + 2] = static_cast<T>(x[2]);
     }
   });
+}
+
+/// Removes the arrays whose names `structure` accepts (the O-buffer's own).
+void RemoveArrays(vtkFieldData* data, bool (*structure)(const char*))
+{
+  std::vector<std::string> names;
+  for (int a = 0; a < data->GetNumberOfArrays(); ++a)
+  {
+    const char* name = data->GetArrayName(a);
+    if (structure(name))
+    {
+      names.emplace_back(name);
+    }
+  }
+  for (const std::string& name : names)
+  {
+    data->RemoveArray(name.c_str());
+  }
 }
 } // namespace
 
@@ -81,14 +100,8 @@ int vtkOBufferToPolyData::RequestData(
   output->GetFieldData()->ShallowCopy(input->GetFieldData());
   if (!this->PassOBufferArrays)
   {
-    output->GetPointData()->RemoveArray(vtkOBuffer::OffsetsArrayName());
-    output->GetPointData()->RemoveArray(vtkOBuffer::LocalIndexArrayName());
-    for (const char* name : { vtkOBuffer::OriginArrayName(), vtkOBuffer::SpacingArrayName(),
-           vtkOBuffer::DimensionsArrayName(), vtkOBuffer::BitsPerAxisArrayName(),
-           vtkOBuffer::BrickKeysArrayName(), vtkOBuffer::BrickStartsArrayName() })
-    {
-      output->GetFieldData()->RemoveArray(name);
-    }
+    RemoveArrays(output->GetPointData(), vtkOBuffer::IsStructurePointArrayName);
+    RemoveArrays(output->GetFieldData(), vtkOBuffer::IsStructureFieldArrayName);
   }
 
   if (this->GenerateVertices)

@@ -457,8 +457,7 @@ void Parse(Input& in, vtkOBuffer* output)
       Fail("attribute '" + Printable(name) + "' does not have one tuple per sample");
     }
     if (name.empty() || name.find('\0') != std::string::npos || !names.insert(name).second ||
-      name == vtkOBuffer::OffsetsArrayName() || name == vtkOBuffer::LocalIndexArrayName() ||
-      name == vtkOBuffer::LevelsArrayName())
+      vtkOBuffer::IsStructurePointArrayName(name.c_str()))
     {
       Fail("attribute name '" + Printable(name) + "' is empty, repeated or reserved");
     }

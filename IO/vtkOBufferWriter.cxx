@@ -142,9 +142,7 @@ void vtkOBufferWriter::WriteData()
   {
     vtkAbstractArray* array = pd->GetAbstractArray(i);
     const char* name = array->GetName() ? array->GetName() : "";
-    if (!strcmp(name, vtkOBuffer::OffsetsArrayName()) ||
-      !strcmp(name, vtkOBuffer::LocalIndexArrayName()) ||
-      !strcmp(name, vtkOBuffer::LevelsArrayName()))
+    if (vtkOBuffer::IsStructurePointArrayName(name))
     {
       continue;
     }

@@ -8,8 +8,10 @@
 #include "vtkOBuffer.h"
 #include "vtkOBufferBuilder.h"
 #include "vtkOBufferReader.h"
+#include "vtkOBufferToPolyData.h"
 #include "vtkOBufferWriter.h"
 #include "vtkPointData.h"
+#include "vtkPolyData.h"
 #include "vtkPoints.h"
 #include "vtkPolyDataToOBuffer.h"
 #include "vtkSphereSource.h"
@@ -219,4 +221,51 @@ TEST(AdaptiveOBuffer, MeshConversion)
   }
   EXPECT_GT(deep, 0);
   EXPECT_LT(worstAdaptive, worstNonuniform);
+}
+
+// An adaptive O-buffer as a point cloud: its positions at their levels' precision, and none
+// of the O-buffer's own arrays (the levels among them) unless they are asked for.
+TEST(AdaptiveOBuffer, ToPolyDataDropsTheStructureArrays)
+{
+  vtkNew<vtkSphereSource> sphere;
+  vtkNew<vtkTriangleFilter> triangles;
+  triangles->SetInputConnection(sphere->GetOutputPort());
+  vtkNew<vtkPolyDataToOBuffer> convert;
+  convert->SetInputConnection(triangles->GetOutputPort());
+  convert->SetMode(vtkPolyDataToOBuffer::ADAPTIVE);
+  convert->SetResolution(8);
+  convert->SetBitsPerAxis(4);
+  convert->SetMaximumError(0.01);
+  convert->SetMaximumLevel(3);
+  vtkNew<vtkOBufferToPolyData> points;
+  points->SetInputConnection(convert->GetOutputPort());
+  points->Update();
+  vtkOBuffer* ob = convert->GetOutput();
+  ASSERT_TRUE(ob->IsAdaptive());
+  vtkPolyData* cloud = points->GetOutput();
+  ASSERT_EQ(cloud->GetNumberOfPoints(), ob->GetNumberOfSamples());
+  for (vtkIdType s = 0; s < ob->GetNumberOfSamples(); ++s)
+  {
+    double a[3], b[3];
+    ob->GetSamplePosition(s, a);
+    cloud->GetPoint(s, b);
+    ASSERT_EQ(a[0], b[0]);
+    ASSERT_EQ(a[1], b[1]);
+    ASSERT_EQ(a[2], b[2]);
+  }
+  for (int a = 0; a < cloud->GetPointData()->GetNumberOfArrays(); ++a)
+  {
+    EXPECT_FALSE(vtkOBuffer::IsStructurePointArrayName(cloud->GetPointData()->GetArrayName(a)))
+      << cloud->GetPointData()->GetArrayName(a);
+  }
+  for (int a = 0; a < cloud->GetFieldData()->GetNumberOfArrays(); ++a)
+  {
+    EXPECT_FALSE(vtkOBuffer::IsStructureFieldArrayName(cloud->GetFieldData()->GetArrayName(a)))
+      << cloud->GetFieldData()->GetArrayName(a);
+  }
+  EXPECT_NE(cloud->GetPointData()->GetNormals(), nullptr);
+  points->PassOBufferArraysOn();
+  points->Update();
+  EXPECT_NE(points->GetOutput()->GetPointData()->GetArray(vtkOBuffer::LevelsArrayName()), nullptr);
+  EXPECT_TRUE(vtkOBuffer::HasOBufferStructure(points->GetOutput()));
 }
