@@ -263,8 +263,8 @@ public:
       {
         FrameBrick& fb = all[static_cast<size_t>(b)];
         fb.Index = b;
-        if (this->Opt.SkipInvisibleBricks && this->In.VisibleStarts &&
-          this->In.VisibleStarts[b + 1] == this->In.VisibleStarts[b])
+        if (this->Opt.SkipInvisibleBricks && this->In.VisibleEnds &&
+          this->In.VisibleEnds[b] == this->In.BrickStarts[b])
         {
           reason[static_cast<size_t>(b)] = 1;
           continue;
@@ -483,10 +483,9 @@ public:
   {
     // A brick whose samples are all visible is walked directly, not through its list.
     const std::int64_t b = fb.Index;
-    const bool allVisible = this->In.VisibleStarts &&
-      this->In.VisibleStarts[b + 1] - this->In.VisibleStarts[b] ==
-        this->In.BrickStarts[b + 1] - this->In.BrickStarts[b];
-    if (this->Opt.SkipInvisibleBricks && this->In.VisibleStarts && !allVisible)
+    const bool allVisible =
+      this->In.VisibleEnds && this->In.VisibleEnds[b] == this->In.BrickStarts[b + 1];
+    if (this->Opt.SkipInvisibleBricks && this->In.VisibleEnds && !allVisible)
     {
       this->RenderBrickSamples<true>(fb, y0, y1, rowStart, strip, stats, false);
     }
@@ -511,9 +510,9 @@ public:
     const int rows = g.Dimension == 3 ? edge * edge : edge;
     const std::int64_t first = this->In.BrickStarts[fb.Index];
     // Positions [begin, end) of the brick's samples, or of its entries in the visible list.
-    const std::int64_t begin = Listed ? this->In.VisibleStarts[fb.Index] : first;
+    const std::int64_t begin = first;
     const std::int64_t end =
-      Listed ? this->In.VisibleStarts[fb.Index + 1] : this->In.BrickStarts[fb.Index + 1];
+      Listed ? this->In.VisibleEnds[fb.Index] : this->In.BrickStarts[fb.Index + 1];
     auto sample = [&](std::int64_t position) -> std::int64_t {
       return Listed ? first + this->In.VisibleOffsets[position] : position;
     };

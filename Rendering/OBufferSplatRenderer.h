@@ -83,10 +83,11 @@ struct SplatInput
   const SplatMaterial* Materials = nullptr;
   int NumberOfMaterials = 0;
   /// The samples of each brick that are not transparent, when known: brick b's are
-  /// BrickStarts[b] + VisibleOffsets[k] for k in [VisibleStarts[b], VisibleStarts[b + 1]), in
-  /// the brick's order; a brick without any is transparent. Used with SkipInvisibleBricks;
-  /// null: every brick and every sample is visited.
-  const std::int64_t* VisibleStarts = nullptr; ///< NumberOfBricks + 1 entries
+  /// BrickStarts[b] + VisibleOffsets[k] for k in [BrickStarts[b], VisibleEnds[b]), in the
+  /// brick's order (the list of a brick has the brick's own place, so that the classification
+  /// writes it in the same pass); a brick without any is transparent. Used with
+  /// SkipInvisibleBricks; null: every brick and every sample is visited.
+  const std::int64_t* VisibleEnds = nullptr; ///< NumberOfBricks entries
   const std::uint32_t* VisibleOffsets = nullptr;
 };
 

@@ -5,7 +5,9 @@
 #include "OBufferSplatRenderer.h"
 #include "vtkCoarsenOBuffer.h"
 #include "vtkCamera.h"
+#include "vtkArrayDispatch.h"
 #include "vtkColorTransferFunction.h"
+#include "vtkDataArrayRange.h"
 #include "vtkDataArray.h"
 #include "vtkFloatArray.h"
 #include "vtkIdTypeArray.h"
@@ -59,9 +61,19 @@ struct vtkOBufferVolumeMapper::Level
   bool Normals = false;
   // Per component: the scalar range of its samples.
   double ComponentRange[MaximumComponents][2];
+  // Per brick and component (index b * MaximumComponents + c): the range of its samples'
+  // finite scalars (min > max: none), the largest finite gradient magnitude, and whether a
+  // scalar is not finite; the classification leaves a brick the transfer functions make
+  // transparent over these without looking at its samples.
+  struct BrickRange
+  {
+    double Min = VTK_DOUBLE_MAX, Max = -VTK_DOUBLE_MAX, Gradient = 0.0;
+    bool NonFinite = false;
+  };
+  std::vector<BrickRange> BrickRanges;
   // The samples that are not transparent, per brick (see obuffer::SplatInput); a brick
   // without any is transparent.
-  std::vector<std::int64_t> VisibleStarts;
+  std::vector<std::int64_t> VisibleEnds;
   obuffer::BulkVector<std::uint32_t> VisibleOffsets;
   vtkMTimeType ClassifiedTime = 0;
   vtkVolumeProperty* ClassifiedProperty = nullptr;
@@ -213,26 +225,33 @@ void vtkOBufferVolumeMapper::PrepareLevel(Level& in)
     }
   });
   in.MaterialsUsed = 1 + largestMaterial.load();
-  // Scalar ranges per component (the classification tables span them), reduced over bricks.
+  // Scalar ranges per brick and component, and reduced over bricks per component (the
+  // classification tables span them).
   const vtkIdType nb = ob->GetNumberOfBricks();
   const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
-  std::vector<float> brickRange(static_cast<size_t>(nb * MaximumComponents * 2)); // (b * 4 + c) * 2
+  in.BrickRanges.assign(static_cast<size_t>(nb * MaximumComponents), Level::BrickRange());
   vtkDataArray* scalars = in.Scalars;
+  vtkDataArray* gradient = in.Gradient;
   vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
     for (vtkIdType b = b0; b < b1; ++b)
     {
-      float* r = brickRange.data() + b * MaximumComponents * 2;
-      for (int c = 0; c < MaximumComponents; ++c)
-      {
-        r[2 * c] = VTK_FLOAT_MAX;
-        r[2 * c + 1] = -VTK_FLOAT_MAX;
-      }
+      Level::BrickRange* r = in.BrickRanges.data() + b * MaximumComponents;
       for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
       {
-        const int c = in.Samples[static_cast<size_t>(i)].Material;
-        const float s = scalars ? static_cast<float>(scalars->GetComponent(i, 0)) : 0.0f;
-        r[2 * c] = std::min(r[2 * c], s);
-        r[2 * c + 1] = std::max(r[2 * c + 1], s);
+        Level::BrickRange& range = r[in.Samples[static_cast<size_t>(i)].Material];
+        const double s = scalars ? scalars->GetComponent(i, 0) : 0.0;
+        if (!std::isfinite(s))
+        {
+          range.NonFinite = true;
+          continue;
+        }
+        range.Min = std::min(range.Min, s);
+        range.Max = std::max(range.Max, s);
+        const double g = gradient ? gradient->GetComponent(i, 0) : 0.0;
+        if (std::isfinite(g))
+        {
+          range.Gradient = std::max(range.Gradient, g);
+        }
       }
     }
   });
@@ -242,10 +261,9 @@ void vtkOBufferVolumeMapper::PrepareLevel(Level& in)
     in.ComponentRange[c][1] = -VTK_DOUBLE_MAX;
     for (vtkIdType b = 0; b < nb; ++b)
     {
-      const float* r = brickRange.data() + b * MaximumComponents * 2;
-      in.ComponentRange[c][0] = std::min(in.ComponentRange[c][0], static_cast<double>(r[2 * c]));
-      in.ComponentRange[c][1] =
-        std::max(in.ComponentRange[c][1], static_cast<double>(r[2 * c + 1]));
+      const Level::BrickRange& r = in.BrickRanges[static_cast<size_t>(b * MaximumComponents + c)];
+      in.ComponentRange[c][0] = std::min(in.ComponentRange[c][0], r.Min);
+      in.ComponentRange[c][1] = std::max(in.ComponentRange[c][1], r.Max);
     }
   }
   in.ClassifiedTime = 0; // classify again
@@ -280,6 +298,7 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property)
   std::vector<std::uint8_t> colorTable[MaximumComponents];
   std::vector<float> opacityTable[MaximumComponents];
   std::vector<double> opacitySum[MaximumComponents];
+  std::vector<int> opaqueCount[MaximumComponents]; // prefix counts of entries above 0
   double scale[MaximumComponents], shift[MaximumComponents], exponent[MaximumComponents];
   for (int c = 0; c < MaximumComponents; ++c)
   {
@@ -306,11 +325,14 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property)
     }
     opacityTable[c].resize(TableSize);
     opacitySum[c].assign(TableSize + 1, 0.0);
+    opaqueCount[c].assign(TableSize + 1, 0);
     for (int k = 0; k < TableSize; ++k)
     {
       const double a = std::max(0.0, std::min(1.0, alpha[k]));
-      opacityTable[c][static_cast<size_t>(k)] = static_cast<float>(a);
-      opacitySum[c][static_cast<size_t>(k + 1)] = opacitySum[c][static_cast<size_t>(k)] + a;
+      const size_t u = static_cast<size_t>(k);
+      opacityTable[c][u] = static_cast<float>(a);
+      opacitySum[c][u + 1] = opacitySum[c][u] + a;
+      opaqueCount[c][u + 1] = opaqueCount[c][u] + (a > 0.0);
     }
     // Volumes: the opacity is per unit distance; a sample stands for a cell of thickness
     // `cell`. Surfaces: the opacity as given.
@@ -326,96 +348,126 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property)
     m.SpecularPower = property->GetSpecularPower(c);
     in.ClassifiedSurface[c] = this->SurfaceComponent[c];
   }
-  const vtkIdType n = ob->GetNumberOfSamples();
-  vtkDataArray* scalars = in.Scalars;
-  vtkDataArray* gradient = in.Gradient;
   auto index = [&](int c, double s) {
     return static_cast<int>(std::max(
       0.0, std::min(static_cast<double>(TableSize - 1), (s - shift[c]) * scale[c] + 0.5)));
   };
-  vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
-    for (vtkIdType i = b; i < e; ++i)
-    {
-      obuffer::SplatSample& sample = in.Samples[static_cast<size_t>(i)];
-      const int c = sample.Material;
-      double s = scalars ? scalars->GetComponent(i, 0) : 0.0;
-      std::uint8_t* rgb = sample.Color;
-      double a;
-      if (!std::isfinite(s))
-      {
-        // A surface merged without the scalar array (vtkMergeOBuffers fills NaN) is drawn at
-        // scalar 0 of its component's functions; a volume sample without a value is empty.
-        if (!this->SurfaceComponent[c])
-        {
-          sample.Opacity = 0.0f;
-          continue;
-        }
-        s = 0.0;
-      }
-      // A volume sample stands for the scalars across its cell, s -+ |grad s| cell / 2: its
-      // opacity and colour are the transfer functions' averages over that range, which keeps
-      // sharp transfer functions from terracing into slices.
-      const double g = gradient && !this->SurfaceComponent[c] ? gradient->GetComponent(i, 0) : 0.0;
-      const int k0 = index(c, s - 0.5 * g * cell), k1 = index(c, s + 0.5 * g * cell);
-      if (k1 > k0 && std::isfinite(g))
-      {
-        const double sum =
-          opacitySum[c][static_cast<size_t>(k1 + 1)] - opacitySum[c][static_cast<size_t>(k0)];
-        a = sum / (k1 - k0 + 1);
-        const int k = index(c, s);
-        for (int j = 0; j < 3; ++j)
-        {
-          rgb[j] = colorTable[c][static_cast<size_t>(3 * k + j)];
-        }
-      }
-      else
-      {
-        const int k = index(c, s);
-        a = opacityTable[c][static_cast<size_t>(k)];
-        for (int j = 0; j < 3; ++j)
-        {
-          rgb[j] = colorTable[c][static_cast<size_t>(3 * k + j)];
-        }
-      }
-      sample.Opacity =
-        static_cast<float>(exponent[c] == 1.0 ? a : 1.0 - std::pow(1.0 - a, exponent[c]));
-    }
-  });
-  // Per brick, the samples that are not transparent (in the brick's order), so that a brick
-  // that is partly visible is walked through its visible samples only.
+  vtkDataArray* gradient = in.Gradient;
+  vtkFloatArray* floatGradient = vtkFloatArray::FastDownCast(gradient);
+  const int gradientComponents = gradient ? gradient->GetNumberOfComponents() : 1;
+  // One pass per brick: each sample's colour and opacity, and the brick's list of the samples
+  // that are not transparent, in the list's place at the brick's start (see SplatInput).
   const vtkIdType nb = ob->GetNumberOfBricks();
   const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
-  in.VisibleStarts.assign(static_cast<size_t>(nb) + 1, 0);
-  vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
-    for (vtkIdType b = b0; b < b1; ++b)
+  in.VisibleEnds.resize(static_cast<size_t>(nb));
+  in.VisibleOffsets.resize(static_cast<size_t>(ob->GetNumberOfSamples()));
+  // Whether no sample of brick b can take an opacity above 0, from its ranges alone: the
+  // table entries its samples can reach (their scalars -+ the largest gradient's half cell, the
+  // averages below) are all 0, and a surface's non-finite scalars (drawn at 0) are too.
+  auto transparentBrick = [&](vtkIdType b) {
+    for (int c = 0; c < in.MaterialsUsed; ++c)
     {
-      std::int64_t visible = 0;
-      for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
+      const Level::BrickRange& r = in.BrickRanges[static_cast<size_t>(b * MaximumComponents + c)];
+      const bool surface = this->SurfaceComponent[c];
+      if (r.Min <= r.Max)
       {
-        visible += in.Samples[static_cast<size_t>(i)].Opacity > 0.0f;
-      }
-      in.VisibleStarts[static_cast<size_t>(b) + 1] = visible;
-    }
-  });
-  for (vtkIdType b = 0; b < nb; ++b)
-  {
-    in.VisibleStarts[static_cast<size_t>(b) + 1] += in.VisibleStarts[static_cast<size_t>(b)];
-  }
-  in.VisibleOffsets.resize(static_cast<size_t>(in.VisibleStarts.back()));
-  vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
-    for (vtkIdType b = b0; b < b1; ++b)
-    {
-      std::int64_t k = in.VisibleStarts[static_cast<size_t>(b)];
-      const std::int64_t stop = in.VisibleStarts[static_cast<size_t>(b) + 1];
-      for (vtkIdType i = starts[b]; k < stop; ++i)
-      {
-        if (in.Samples[static_cast<size_t>(i)].Opacity > 0.0f)
+        const double reach = surface || !gradient ? 0.0 : 0.5 * r.Gradient * cell;
+        const int k0 = index(c, r.Min - reach), k1 = index(c, r.Max + reach);
+        if (opaqueCount[c][static_cast<size_t>(k1 + 1)] != opaqueCount[c][static_cast<size_t>(k0)])
         {
-          in.VisibleOffsets[static_cast<size_t>(k++)] = static_cast<std::uint32_t>(i - starts[b]);
+          return false;
         }
       }
+      if (r.NonFinite && surface && opacityTable[c][static_cast<size_t>(index(c, 0.0))] > 0.0f)
+      {
+        return false;
+      }
     }
-  });
+    return true;
+  };
+  auto classifyBricks = [&](auto scalarOf) {
+    vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
+      for (vtkIdType b = b0; b < b1; ++b)
+      {
+        std::int64_t visible = starts[b];
+        if (transparentBrick(b))
+        {
+          for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
+          {
+            in.Samples[static_cast<size_t>(i)].Opacity = 0.0f;
+          }
+          in.VisibleEnds[static_cast<size_t>(b)] = visible;
+          continue;
+        }
+        for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
+        {
+          obuffer::SplatSample& sample = in.Samples[static_cast<size_t>(i)];
+          const int c = sample.Material;
+          double s = scalarOf(i);
+          std::uint8_t* rgb = sample.Color;
+          if (!std::isfinite(s))
+          {
+            // A surface merged without the scalar array (vtkMergeOBuffers fills NaN) is drawn
+            // at scalar 0 of its component's functions; a volume sample without a value is
+            // empty.
+            if (!this->SurfaceComponent[c])
+            {
+              sample.Opacity = 0.0f;
+              continue;
+            }
+            s = 0.0;
+          }
+          // A volume sample stands for the scalars across its cell, s -+ |grad s| cell / 2: its
+          // opacity is the transfer function's average over that range, which keeps sharp
+          // transfer functions from terracing into slices.
+          double g = 0.0;
+          if (gradient && !this->SurfaceComponent[c])
+          {
+            g = floatGradient ? floatGradient->GetPointer(0)[i * gradientComponents]
+                              : gradient->GetComponent(i, 0);
+          }
+          const int k = index(c, s);
+          const int k0 = index(c, s - 0.5 * g * cell), k1 = index(c, s + 0.5 * g * cell);
+          const double a = k1 > k0 && std::isfinite(g)
+            ? (opacitySum[c][static_cast<size_t>(k1 + 1)] -
+                opacitySum[c][static_cast<size_t>(k0)]) /
+              (k1 - k0 + 1)
+            : opacityTable[c][static_cast<size_t>(k)];
+          for (int j = 0; j < 3; ++j)
+          {
+            rgb[j] = colorTable[c][static_cast<size_t>(3 * k + j)];
+          }
+          // The opacity for the sample's length, in single precision as the record keeps it
+          // (powf is several times faster than pow, and most samples of a CT are air: 0).
+          const float af = static_cast<float>(a);
+          sample.Opacity = exponent[c] == 1.0 || af == 0.0f
+            ? af
+            : 1.0f - std::pow(1.0f - af, static_cast<float>(exponent[c]));
+          if (sample.Opacity > 0.0f)
+          {
+            in.VisibleOffsets[static_cast<size_t>(visible++)] =
+              static_cast<std::uint32_t>(i - starts[b]);
+          }
+        }
+        in.VisibleEnds[static_cast<size_t>(b)] = visible;
+      }
+    });
+  };
+  // The scalars read through their own type (vtkArrayDispatch), not a virtual call each.
+  vtkDataArray* scalars = in.Scalars;
+  if (!scalars)
+  {
+    classifyBricks([](vtkIdType) { return 0.0; });
+  }
+  else if (!vtkArrayDispatch::Dispatch::Execute(scalars, [&](auto* array) {
+             const auto values = vtk::DataArrayValueRange(array);
+             const vtkIdType components = array->GetNumberOfComponents();
+             classifyBricks(
+               [&](vtkIdType i) { return static_cast<double>(values[i * components]); });
+           }))
+  {
+    classifyBricks([&](vtkIdType i) { return scalars->GetComponent(i, 0); });
+  }
   in.ClassifiedProperty = property;
   in.ClassifiedTime = time;
 }
@@ -614,7 +666,7 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   input.Normals = level.Normals;
   input.Materials = level.Materials;
   input.NumberOfMaterials = level.MaterialsUsed;
-  input.VisibleStarts = level.VisibleStarts.data();
+  input.VisibleEnds = level.VisibleEnds.data();
   input.VisibleOffsets = level.VisibleOffsets.data();
 
   obuffer::SplatOptions options;

@@ -567,3 +567,99 @@ TEST(SplatMapperStability, LevelOfDetailWhereSamplesCrowdThePixels)
   volume.Render();
   EXPECT_EQ(volume.Mapper->GetLastLevel(), 3);
 }
+
+namespace
+{
+/// Two bricks side by side (x < 16 and x >= 16 of a 32 x 16 x 16 grid of spacing 1): scalar
+/// 0 in the first, 100 in the second, and the step's central-difference gradient magnitude
+/// (50) on the two layers that meet at it.
+vtkSmartPointer<vtkOBuffer> Step()
+{
+  vtkNew<vtkOBufferBuilder> builder;
+  const double origin[3] = { 0, 0, 0 };
+  const double spacing[3] = { 1, 1, 1 };
+  const int dims[3] = { 32, 16, 16 };
+  builder->SetGrid(origin, spacing, dims, 3, 8);
+  vtkNew<vtkFloatArray> scalars;
+  scalars->SetName("Scalars");
+  vtkNew<vtkFloatArray> gradient;
+  gradient->SetName("GradientMagnitude");
+  for (int k = 0; k < 16; ++k)
+  {
+    for (int j = 0; j < 16; ++j)
+    {
+      for (int i = 0; i < 32; ++i)
+      {
+        const int ijk[3] = { i, j, k };
+        const double zero[3] = { 0, 0, 0 };
+        const vtkIdType id = builder->InsertNextSample(ijk, zero);
+        scalars->InsertValue(id, i < 16 ? 0.0f : 100.0f);
+        gradient->InsertValue(id, i == 15 || i == 16 ? 50.0f : 0.0f);
+      }
+    }
+  }
+  builder->GetSampleData()->SetScalars(scalars);
+  builder->GetSampleData()->AddArray(gradient);
+  auto ob = vtkSmartPointer<vtkOBuffer>::New();
+  EXPECT_TRUE(builder->Finalize(ob));
+  return ob;
+}
+
+struct StepView
+{
+  std::vector<float> Image;
+  vtkIdType BricksTransparent;
+};
+
+/// The step drawn with opacity 0.8 on scalars [lo, hi] only, seen from the side of the
+/// first brick; the gradient array used or not, and transparent bricks skipped or not.
+StepView DrawStep(vtkOBuffer* ob, double lo, double hi, bool gradient, bool skip)
+{
+  Scene scene(ob);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, 0.0);
+  opacity->AddPoint(lo - 0.01, 0.0);
+  opacity->AddPoint(lo, 0.8);
+  opacity->AddPoint(hi, 0.8);
+  opacity->AddPoint(hi + 0.01, 0.0);
+  opacity->AddPoint(100.0, 0.0);
+  scene.Property->SetScalarOpacity(opacity);
+  scene.Mapper->SetGradientMagnitudeArrayName(gradient ? "GradientMagnitude" : nullptr);
+  scene.Mapper->SetSkipTransparentBricks(skip);
+  vtkCamera* c = scene.Renderer->GetActiveCamera();
+  c->SetFocalPoint(16, 8, 8);
+  c->SetPosition(-40, 8, 8);
+  c->SetViewUp(0, 0, 1);
+  scene.Renderer->ResetCameraClippingRange();
+  StepView view;
+  view.Image = scene.Render();
+  view.BricksTransparent = scene.Mapper->GetLastBricksTransparent();
+  return view;
+}
+} // namespace
+
+// The classification leaves a brick by its scalar range, gradient and the transfer function's
+// zero entries, without classifying its samples. A sample is classified by the average over
+// its scalar -+ half its gradient across the cell, so the step's layer in the brick of scalar
+// 0 (reaching [-25, 25]) takes the opacity of [10, 20] although no scalar is in it: its brick
+// must not be left (and the one of scalar 100, reaching [75, 125], must). Controls: without
+// the gradient that layer, and with the band at [40, 60] both bricks, are transparent.
+TEST(SplatMapperStability, TransparentBricksAreFoundFromTheirRanges)
+{
+  vtkSmartPointer<vtkOBuffer> ob = Step();
+  ASSERT_EQ(ob->GetNumberOfBricks(), 2);
+  const StepView band = DrawStep(ob, 10.0, 20.0, true, true);
+  EXPECT_EQ(band.BricksTransparent, 1);
+  EXPECT_GT(Coverage(band.Image), 0.05);
+  const StepView walked = DrawStep(ob, 10.0, 20.0, true, false);
+  EXPECT_EQ(walked.BricksTransparent, 0);
+  EXPECT_GT(Psnr(band.Image, walked.Image), 60.0);
+  const StepView pointwise = DrawStep(ob, 10.0, 20.0, false, true);
+  EXPECT_EQ(pointwise.BricksTransparent, 2);
+  EXPECT_EQ(Coverage(pointwise.Image), 0.0);
+  const StepView between = DrawStep(ob, 40.0, 60.0, true, true);
+  EXPECT_EQ(between.BricksTransparent, 2);
+  EXPECT_EQ(Coverage(between.Image), 0.0);
+  const StepView between_walked = DrawStep(ob, 40.0, 60.0, true, false);
+  EXPECT_EQ(Coverage(between_walked.Image), 0.0);
+}
