@@ -266,6 +266,34 @@ inline Vec3 ClosestPointOnTriangle(
   const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double bary[3])
 {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  // A triangle collinear up to rounding (its sine below 1e-8) is its three edges: the region
+  // tests below take their signs from rounding noise there and pick a wrong feature.
+  const Vec3 normal = Cross(ab, ac);
+  if (!(Dot(normal, normal) > 1e-16 * Dot(ab, ab) * Dot(ac, ac)))
+  {
+    const Vec3* corner[3] = { &a, &b, &c };
+    double best = -1.0;
+    Vec3 closest = a;
+    for (int e = 0; e < 3; ++e)
+    {
+      const Vec3& from = *corner[e];
+      const Vec3 edge = *corner[(e + 1) % 3] - from;
+      const double length2 = Dot(edge, edge);
+      const double t =
+        length2 > 0 ? std::max(0.0, std::min(1.0, Dot(p - from, edge) / length2)) : 0.0;
+      const Vec3 q = from + edge * t;
+      const double d2 = Dot(p - q, p - q);
+      if (best < 0 || d2 < best)
+      {
+        best = d2;
+        closest = q;
+        bary[e] = 1 - t;
+        bary[(e + 1) % 3] = t;
+        bary[(e + 2) % 3] = 0;
+      }
+    }
+    return closest;
+  }
   const double d1 = Dot(ab, ap), d2 = Dot(ac, ap);
   if (d1 <= 0 && d2 <= 0)
   {
@@ -352,8 +380,12 @@ inline Vec3 ClosestPointOnPolygon(const Vec3& p, const Polygon& poly)
 /**
  * Eigen-decomposition of a symmetric 3x3 matrix m (row-major, m[3*i+j]): eigenvalues in
  * descending order and orthonormal eigenvectors (vectors[k] belongs to values[k]).
- * Closed-form eigenvalues (Smith 1961, trigonometric), eigenvectors from cross products of
- * the rows of m - lambda I, which is well conditioned for the separated eigenvalues.
+ * Closed-form eigenvalues (Smith 1961, trigonometric); the eigenvector of the eigenvalue
+ * farther from the other two from cross products of the rows of m - lambda I (well
+ * conditioned: its gap is at least half the spread), and the other two from the 2x2 problem
+ * of m in the plane orthogonal to it, solved exactly (a Jacobi rotation). Cross products for
+ * all three lose orthogonality (to 1e-6) where two eigenvalues are nearly equal: creases and
+ * flat patches, the quadrics' usual case.
  */
 inline void SymmetricEigen3(const double m[9], double values[3], Vec3 vectors[3])
 {
@@ -385,44 +417,44 @@ inline void SymmetricEigen3(const double m[9], double values[3], Vec3 vectors[3]
   double r = 0.5 * (ba * (bb * bc - be * be) - bd * (bd * bc - be * bf) + bf * (bd * be - bb * bf));
   r = std::max(-1.0, std::min(1.0, r));
   const double phi = std::acos(r) / 3.0;
-  values[0] = q + 2.0 * p * std::cos(phi);
-  values[2] = q + 2.0 * p * std::cos(phi + 2.0943951023931954923);
-  values[1] = 3.0 * q - values[0] - values[2];
+  const double largest = q + 2.0 * p * std::cos(phi);
+  const double smallest = q + 2.0 * p * std::cos(phi + 2.0943951023931954923);
+  const double middle = 3.0 * q - largest - smallest;
+  const bool largestSeparated = largest - middle >= middle - smallest;
+  const double separated = largestSeparated ? largest : smallest;
 
-  auto vectorOf = [&](double lambda) {
-    const Vec3 r0(a - lambda, d, f), r1(d, b - lambda, e), r2(f, e, c - lambda);
-    const Vec3 c01 = Cross(r0, r1), c02 = Cross(r0, r2), c12 = Cross(r1, r2);
-    const double n01 = Dot(c01, c01), n02 = Dot(c02, c02), n12 = Dot(c12, c12);
-    const Vec3& best = n01 >= n02 && n01 >= n12 ? c01 : (n02 >= n12 ? c02 : c12);
-    const double n = Norm(best);
-    return n > 0 ? best * (1.0 / n) : Vec3::Zero();
+  const Vec3 r0(a - separated, d, f), r1(d, b - separated, e), r2(f, e, c - separated);
+  const Vec3 c01 = Cross(r0, r1), c02 = Cross(r0, r2), c12 = Cross(r1, r2);
+  const double n01 = Dot(c01, c01), n02 = Dot(c02, c02), n12 = Dot(c12, c12);
+  Vec3 s = n01 >= n02 && n01 >= n12 ? c01 : (n02 >= n12 ? c02 : c12);
+  const double sn = Norm(s);
+  s = sn > 0 ? s * (1.0 / sn) : Vec3(1, 0, 0);
+  // An orthonormal basis (t, u) of the plane orthogonal to s, and m in it.
+  Vec3 t = std::fabs(s[0]) < 0.9 ? Cross(s, Vec3(1, 0, 0)) : Cross(s, Vec3(0, 1, 0));
+  t = t * (1.0 / Norm(t));
+  const Vec3 u = Cross(s, t);
+  auto times = [&](const Vec3& v) {
+    return Vec3(a * v[0] + d * v[1] + f * v[2], d * v[0] + b * v[1] + e * v[2],
+      f * v[0] + e * v[1] + c * v[2]);
   };
-  vectors[0] = vectorOf(values[0]);
-  vectors[2] = vectorOf(values[2]);
-  if (Norm(vectors[0]) == 0.0 || Norm(vectors[2]) == 0.0 ||
-    std::fabs(Dot(vectors[0], vectors[2])) > 1e-6)
+  const Vec3 mt = times(t), mu = times(u);
+  const double tt = Dot(t, mt), tu = 0.5 * (Dot(t, mu) + Dot(u, mt)), uu = Dot(u, mu);
+  const double angle = 0.5 * std::atan2(2.0 * tu, tt - uu);
+  const double cs = std::cos(angle), sine = std::sin(angle);
+  const Vec3 high = t * cs + u * sine, low = u * cs - t * sine;
+  const double half = 0.5 * (tt + uu), radius = std::hypot(0.5 * (tt - uu), tu);
+  if (largestSeparated)
   {
-    // Two nearly equal eigenvalues: take the well separated one and complete the frame.
-    const bool firstSeparated = (values[0] - values[1]) >= (values[1] - values[2]);
-    Vec3 s = firstSeparated ? vectorOf(values[0]) : vectorOf(values[2]);
-    if (Norm(s) == 0.0)
-    {
-      s = { 1, 0, 0 };
-    }
-    Vec3 t = std::fabs(s[0]) < 0.9 ? Cross(s, Vec3(1, 0, 0)) : Cross(s, Vec3(0, 1, 0));
-    t = t * (1.0 / Norm(t));
-    const Vec3 u = Cross(s, t);
-    if (firstSeparated)
-    {
-      vectors[0] = s, vectors[1] = t, vectors[2] = u;
-    }
-    else
-    {
-      vectors[2] = s, vectors[0] = t, vectors[1] = u;
-    }
-    return;
+    values[0] = std::max(separated, half + radius), vectors[0] = s;
+    values[1] = half + radius, vectors[1] = high;
+    values[2] = half - radius, vectors[2] = low;
   }
-  vectors[1] = Cross(vectors[2], vectors[0]);
+  else
+  {
+    values[0] = half + radius, vectors[0] = high;
+    values[1] = half - radius, vectors[1] = low;
+    values[2] = std::min(separated, half - radius), vectors[2] = s;
+  }
 }
 
 /**

@@ -69,3 +69,7 @@ obuffer_add_gtest(TestSplatMapperReferences
     VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2 VTK::TestingRendering
     VTK::InteractionStyle
   LABELS render)
+
+obuffer_add_gtest(TestOBufferGeometry
+  SOURCES TestOBufferGeometry.cxx
+  LIBRARIES OBuffer::Filters VTK::CommonCore VTK::CommonMath)
