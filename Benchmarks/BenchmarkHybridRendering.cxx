@@ -28,6 +28,12 @@
  *  6 skipping:     the whole CT converted (no voxel dropped), a transfer function whose opacity
  *                  is zero below the 90th percentile of the voxel values (90 % transparent);
  *                  transparent-brick skipping on and off.
+ *  7 transfer_function_edit: the whole CT (no voxel dropped, as a ParaView user converts it
+ *                  before editing the transfer function), the functions of case 1; each view
+ *                  rendered once right after an edit of the opacity function (a node's value
+ *                  moved by 0.01) and once without. Ours and vtkFixedPointVolumeRayCastMapper
+ *                  (default sample distance), each in turns; "paired_ratio" is the median over
+ *                  the views of edited / unedited frame, the cost of an edit.
  */
 #include "vtkActor.h"
 #include "vtkCamera.h"
@@ -583,6 +589,53 @@ int main(int argc, char* argv[])
     auto skipping = ours.InTurns("skipping_on", "skipping_off",
       [&](bool on) { ours.Mapper->SetSkipTransparentBricks(on); });
     c.Methods = { skipping.first, skipping.second };
+    cases.push_back(c);
+  }
+
+  if (wanted(7))
+  {
+    std::cerr << "case 7: a frame after a transfer-function edit, whole CT\n";
+    auto all = VolumeOBuffer(ct, nullptr);
+    Case c{ "transfer_function_edit", "",
+      "whole CT (no voxel dropped), functions of case 1; a node of the opacity moved by 0.01 "
+      "before the edited frame" };
+    c.Samples = all->GetNumberOfSamples();
+    // An edit: the opacity function's node at 400 (0.6) moved up or back by 0.01.
+    auto editor = [](vtkVolumeProperty* property) {
+      return [property, up = false]() mutable {
+        vtkPiecewiseFunction* f = property->GetScalarOpacity(0);
+        double node[4];
+        f->GetNodeValue(3, node);
+        up = !up;
+        node[1] = up ? 0.61 : 0.6;
+        f->SetNodeValue(3, node);
+      };
+    };
+    auto editedInTurns = [&](Scene& scene, vtkVolumeProperty* property, const std::string& name,
+                           vtkOBufferVolumeMapper* mapper) {
+      std::vector<Timing> t = OrbitInTurns(
+        scene, { State(name + "_edited", editor(property)), State(name, nullptr) }, mapper);
+      std::vector<double> ratios;
+      for (int v = 0; v < Views; ++v)
+      {
+        ratios.push_back(t[0].Frames[static_cast<size_t>(v)] / t[1].Frames[static_cast<size_t>(v)]);
+      }
+      std::ostringstream ratio;
+      ratio << ", \"paired_ratio\": " << Median(ratios);
+      t[0].Extra += ratio.str();
+      return t;
+    };
+    vtkNew<vtkVolumeProperty> ours;
+    CtFunctions(ours, 0);
+    Scene splats(bounds, false);
+    auto mapper = obuffer_scene::AddSplats(splats.Renderer, all, ours, {});
+    std::vector<Timing> o = editedInTurns(splats, ours, "obuffer_splats", mapper);
+    vtkNew<vtkVolumeProperty> theirs;
+    CtFunctions(theirs, 0);
+    Scene fp(bounds, false);
+    obuffer_scene::AddFixedPoint(fp.Renderer, ct, theirs, 1.0);
+    std::vector<Timing> f = editedInTurns(fp, theirs, "fixed_point", nullptr);
+    c.Methods = { o[0], o[1], f[0], f[1] };
     cases.push_back(c);
   }
 

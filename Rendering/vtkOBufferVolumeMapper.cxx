@@ -43,6 +43,35 @@ namespace
 {
 constexpr int MaximumComponents = 4;
 constexpr int TableSize = 4096;
+
+/// The length a volume sample's opacity is corrected for: the cube root of its cell's volume
+/// (the splatting kernel integrates to the square of it; see OBufferSplatRenderer.cxx).
+double CellLength(vtkOBuffer* ob)
+{
+  const double* spacing = ob->GetSpacing();
+  return std::cbrt(spacing[0] * spacing[1] * (ob->GetDimension() == 3 ? spacing[2] : 1.0));
+}
+
+/// Calls work(valueOf), valueOf(i) the first component of tuple i of `array` as a double, read
+/// through the array's own type (vtkArrayDispatch) where it is one of VTK's usual ones, not
+/// a virtual call each; a null array: 0 for every tuple.
+template <typename Work>
+void WithValues(vtkDataArray* array, Work&& work)
+{
+  if (!array)
+  {
+    work([](vtkIdType) { return 0.0; });
+    return;
+  }
+  if (!vtkArrayDispatch::Dispatch::Execute(array, [&](auto* typed) {
+        const auto values = vtk::DataArrayValueRange(typed);
+        const vtkIdType components = typed->GetNumberOfComponents();
+        work([&](vtkIdType i) { return static_cast<double>(values[i * components]); });
+      }))
+  {
+    work([&](vtkIdType i) { return array->GetComponent(i, 0); });
+  }
+}
 } // namespace
 
 /// One level of the hierarchy the mapper renders from: the input O-buffer (level 0), or the
@@ -59,18 +88,29 @@ struct vtkOBufferVolumeMapper::Level
   // Bulk memory, each record constructed by the thread that fills it.
   obuffer::BulkArray<obuffer::SplatSample> Samples;
   bool Normals = false;
-  // Per component: the scalar range of its samples.
-  double ComponentRange[MaximumComponents][2];
-  // Per brick and component (index b * MaximumComponents + c): the range of its samples'
-  // finite scalars (min > max: none), the largest finite gradient magnitude, and whether a
-  // scalar is not finite; the classification leaves a brick the transfer functions make
-  // transparent over these without looking at its samples.
-  struct BrickRange
+  // Per component: the classification tables span the scalar range of its samples
+  // (TableSize entries, entry (s - TableShift) * TableScale + 0.5 for scalar s).
+  double TableShift[MaximumComponents], TableScale[MaximumComponents];
+  // Per sample, its table entries: K at its scalar, [Low, High] across its cell (a volume
+  // sample stands for the scalars s -+ |grad s| cell / 2; Low = High = K without a gradient);
+  // K = NoScalar where the scalar is not finite. They do not depend on the transfer
+  // functions, so that classifying after an edit of those only looks the tables up.
+  struct TableKeys
   {
-    double Min = VTK_DOUBLE_MAX, Max = -VTK_DOUBLE_MAX, Gradient = 0.0;
+    std::uint16_t K = 0, Low = 0, High = 0;
+  };
+  static constexpr std::uint16_t NoScalar = 0xFFFF;
+  obuffer::BulkArray<TableKeys> Keys;
+  // Per brick and component (index b * MaximumComponents + c): the entries its samples reach,
+  // at their scalars [K0, K1] and across their cells [Low, High] (empty: none), and whether
+  // a scalar is not finite; a brick the transfer functions make transparent over these is
+  // left without looking at its samples.
+  struct BrickKeys
+  {
+    int K0 = TableSize, K1 = -1, Low = TableSize, High = -1;
     bool NonFinite = false;
   };
-  std::vector<BrickRange> BrickRanges;
+  std::vector<BrickKeys> BrickRanges;
   // The samples that are not transparent, per brick (see obuffer::SplatInput); a brick
   // without any is transparent.
   std::vector<std::int64_t> VisibleEnds;
@@ -78,6 +118,9 @@ struct vtkOBufferVolumeMapper::Level
   vtkMTimeType ClassifiedTime = 0;
   vtkVolumeProperty* ClassifiedProperty = nullptr;
   bool ClassifiedSurface[MaximumComponents] = { false, false, false, false };
+  // Whether the records of transparent bricks were classified too (they are only when the
+  // renderer visits such bricks, with SkipTransparentBricks off; otherwise left as they were).
+  bool ClassifiedEveryBrick = false;
   obuffer::SplatMaterial Materials[MaximumComponents];
   int MaterialsUsed = 1; // 1 + the largest material index of a sample
 };
@@ -225,47 +268,102 @@ void vtkOBufferVolumeMapper::PrepareLevel(Level& in)
     }
   });
   in.MaterialsUsed = 1 + largestMaterial.load();
-  // Scalar ranges per brick and component, and reduced over bricks per component (the
-  // classification tables span them).
+  // The scalar range of each component (per brick, then reduced), which the tables span.
   const vtkIdType nb = ob->GetNumberOfBricks();
   const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
-  in.BrickRanges.assign(static_cast<size_t>(nb * MaximumComponents), Level::BrickRange());
-  vtkDataArray* scalars = in.Scalars;
-  vtkDataArray* gradient = in.Gradient;
-  vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
-    for (vtkIdType b = b0; b < b1; ++b)
-    {
-      Level::BrickRange* r = in.BrickRanges.data() + b * MaximumComponents;
-      for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
+  std::vector<double> brickRange(static_cast<size_t>(nb * MaximumComponents * 2)); // (b 4 + c) 2
+  WithValues(in.Scalars, [&](auto scalarOf) {
+    vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
+      for (vtkIdType b = b0; b < b1; ++b)
       {
-        Level::BrickRange& range = r[in.Samples[static_cast<size_t>(i)].Material];
-        const double s = scalars ? scalars->GetComponent(i, 0) : 0.0;
-        if (!std::isfinite(s))
+        double* r = brickRange.data() + b * MaximumComponents * 2;
+        for (int c = 0; c < MaximumComponents; ++c)
         {
-          range.NonFinite = true;
-          continue;
+          r[2 * c] = VTK_DOUBLE_MAX;
+          r[2 * c + 1] = -VTK_DOUBLE_MAX;
         }
-        range.Min = std::min(range.Min, s);
-        range.Max = std::max(range.Max, s);
-        const double g = gradient ? gradient->GetComponent(i, 0) : 0.0;
-        if (std::isfinite(g))
+        for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
         {
-          range.Gradient = std::max(range.Gradient, g);
+          const int c = in.Samples[static_cast<size_t>(i)].Material;
+          const double v = scalarOf(i);
+          if (std::isfinite(v))
+          {
+            r[2 * c] = std::min(r[2 * c], v);
+            r[2 * c + 1] = std::max(r[2 * c + 1], v);
+          }
         }
       }
-    }
+    });
   });
   for (int c = 0; c < MaximumComponents; ++c)
   {
-    in.ComponentRange[c][0] = VTK_DOUBLE_MAX;
-    in.ComponentRange[c][1] = -VTK_DOUBLE_MAX;
+    double lo = VTK_DOUBLE_MAX, hi = -VTK_DOUBLE_MAX;
     for (vtkIdType b = 0; b < nb; ++b)
     {
-      const Level::BrickRange& r = in.BrickRanges[static_cast<size_t>(b * MaximumComponents + c)];
-      in.ComponentRange[c][0] = std::min(in.ComponentRange[c][0], r.Min);
-      in.ComponentRange[c][1] = std::max(in.ComponentRange[c][1], r.Max);
+      lo = std::min(lo, brickRange[static_cast<size_t>((b * MaximumComponents + c) * 2)]);
+      hi = std::max(hi, brickRange[static_cast<size_t>((b * MaximumComponents + c) * 2 + 1)]);
     }
+    if (!(lo <= hi))
+    {
+      lo = 0.0;
+      hi = 1.0;
+    }
+    if (hi == lo)
+    {
+      hi = lo + 1.0;
+    }
+    in.TableShift[c] = lo;
+    in.TableScale[c] = (TableSize - 1) / (hi - lo);
   }
+  // Each sample's table entries, and the entries each brick's samples reach.
+  const double cell = CellLength(ob);
+  in.Keys = obuffer::MakeBulkArray<Level::TableKeys>(static_cast<size_t>(std::max<vtkIdType>(n, 1)));
+  in.BrickRanges.assign(static_cast<size_t>(nb * MaximumComponents), Level::BrickKeys());
+  vtkDataArray* gradient = in.Gradient;
+  vtkFloatArray* floatGradient = vtkFloatArray::FastDownCast(gradient);
+  const vtkIdType gradientComponents = gradient ? gradient->GetNumberOfComponents() : 1;
+  WithValues(in.Scalars, [&](auto scalarOf) {
+    vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
+      for (vtkIdType b = b0; b < b1; ++b)
+      {
+        Level::BrickKeys* r = in.BrickRanges.data() + b * MaximumComponents;
+        for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
+        {
+          const int c = in.Samples[static_cast<size_t>(i)].Material;
+          Level::BrickKeys& range = r[c];
+          Level::TableKeys& key = *new (&in.Keys[static_cast<size_t>(i)]) Level::TableKeys();
+          const double v = scalarOf(i);
+          if (!std::isfinite(v))
+          {
+            key.K = key.Low = key.High = Level::NoScalar;
+            range.NonFinite = true;
+            continue;
+          }
+          auto entry = [&](double x) {
+            return static_cast<int>(std::max(0.0,
+              std::min(static_cast<double>(TableSize - 1),
+                (x - in.TableShift[c]) * in.TableScale[c] + 0.5)));
+          };
+          const int k = entry(v);
+          const double g = floatGradient
+            ? floatGradient->GetValue(i * gradientComponents)
+            : (gradient ? gradient->GetComponent(i, 0) : 0.0);
+          int low = entry(v - 0.5 * g * cell), high = entry(v + 0.5 * g * cell);
+          if (!(std::isfinite(g) && high > low))
+          {
+            low = high = k;
+          }
+          key.K = static_cast<std::uint16_t>(k);
+          key.Low = static_cast<std::uint16_t>(low);
+          key.High = static_cast<std::uint16_t>(high);
+          range.K0 = std::min(range.K0, k);
+          range.K1 = std::max(range.K1, k);
+          range.Low = std::min(range.Low, low);
+          range.High = std::max(range.High, high);
+        }
+      }
+    });
+  });
   in.ClassifiedTime = 0; // classify again
 }
 
@@ -282,38 +380,25 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property)
   {
     sameSurfaces = sameSurfaces && in.ClassifiedSurface[c] == this->SurfaceComponent[c];
   }
+  const bool everyBrick = !this->SkipTransparentBricks;
   if (in.ClassifiedProperty == property && time <= in.ClassifiedTime && in.ClassifiedTime > 0 &&
-    sameSurfaces)
+    sameSurfaces && (in.ClassifiedEveryBrick || !everyBrick))
   {
     return;
   }
   vtkOBuffer* ob = in.OBuffer;
-  // The length a volume sample's opacity is corrected for: the cube root of its cell's volume
-  // (the splatting kernel integrates to the square of it; see OBufferSplatRenderer.cxx).
-  const double* spacing = ob->GetSpacing();
-  const double cell =
-    std::cbrt(spacing[0] * spacing[1] * (ob->GetDimension() == 3 ? spacing[2] : 1.0));
-  // Tables of colour (8 bits, as the records keep it) and opacity over each component's
-  // scalar range, with prefix sums of the opacity for averages over a range of scalars.
+  const double cell = CellLength(ob);
+  // Per component, over its scalar range: colour (8 bits, as the records keep it), and the
+  // opacity for a sample's length with its prefix sums (averages over a range of entries)
+  // and prefix counts of entries above 0 (whether a range is transparent).
   std::vector<std::uint8_t> colorTable[MaximumComponents];
-  std::vector<float> opacityTable[MaximumComponents];
   std::vector<double> opacitySum[MaximumComponents];
-  std::vector<int> opaqueCount[MaximumComponents]; // prefix counts of entries above 0
-  double scale[MaximumComponents], shift[MaximumComponents], exponent[MaximumComponents];
+  std::vector<int> opaqueCount[MaximumComponents];
+  bool across[MaximumComponents]; // whether samples take the average across their cells
+  int zero[MaximumComponents];    // the entry of scalar 0
   for (int c = 0; c < MaximumComponents; ++c)
   {
-    double lo = in.ComponentRange[c][0], hi = in.ComponentRange[c][1];
-    if (!(lo <= hi))
-    {
-      lo = 0.0;
-      hi = 1.0;
-    }
-    if (hi == lo)
-    {
-      hi = lo + 1.0;
-    }
-    shift[c] = lo;
-    scale[c] = (TableSize - 1) / (hi - lo);
+    const double lo = in.TableShift[c], hi = lo + (TableSize - 1) / in.TableScale[c];
     std::vector<double> rgb(3 * TableSize), alpha(TableSize);
     property->GetRGBTransferFunction(c)->GetTable(lo, hi, TableSize, rgb.data());
     property->GetScalarOpacity(c)->GetTable(lo, hi, TableSize, alpha.data());
@@ -323,22 +408,24 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property)
       colorTable[c][k] =
         static_cast<std::uint8_t>(std::lround(255.0 * std::max(0.0, std::min(1.0, rgb[k]))));
     }
-    opacityTable[c].resize(TableSize);
+    // Volumes: the opacity is per unit distance; a sample stands for a cell of thickness
+    // `cell`. Surfaces: the opacity as given.
+    const double exponent = this->SurfaceComponent[c]
+      ? 1.0
+      : cell / std::max(1e-12, property->GetScalarOpacityUnitDistance(c));
     opacitySum[c].assign(TableSize + 1, 0.0);
     opaqueCount[c].assign(TableSize + 1, 0);
     for (int k = 0; k < TableSize; ++k)
     {
-      const double a = std::max(0.0, std::min(1.0, alpha[k]));
+      const double given = std::max(0.0, std::min(1.0, alpha[k]));
+      const double a = exponent == 1.0 ? given : 1.0 - std::pow(1.0 - given, exponent);
       const size_t u = static_cast<size_t>(k);
-      opacityTable[c][u] = static_cast<float>(a);
       opacitySum[c][u + 1] = opacitySum[c][u] + a;
       opaqueCount[c][u + 1] = opaqueCount[c][u] + (a > 0.0);
     }
-    // Volumes: the opacity is per unit distance; a sample stands for a cell of thickness
-    // `cell`. Surfaces: the opacity as given.
-    exponent[c] = this->SurfaceComponent[c]
-      ? 1.0
-      : cell / std::max(1e-12, property->GetScalarOpacityUnitDistance(c));
+    across[c] = !this->SurfaceComponent[c];
+    zero[c] = static_cast<int>(std::max(0.0,
+      std::min(static_cast<double>(TableSize - 1), -lo * in.TableScale[c] + 0.5)));
     obuffer::SplatMaterial& m = in.Materials[c];
     m.Surface = this->SurfaceComponent[c];
     m.Shade = property->GetShade(c) != 0 && in.Normals;
@@ -348,128 +435,94 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property)
     m.SpecularPower = property->GetSpecularPower(c);
     in.ClassifiedSurface[c] = this->SurfaceComponent[c];
   }
-  auto index = [&](int c, double s) {
-    return static_cast<int>(std::max(
-      0.0, std::min(static_cast<double>(TableSize - 1), (s - shift[c]) * scale[c] + 0.5)));
-  };
-  vtkDataArray* gradient = in.Gradient;
-  vtkFloatArray* floatGradient = vtkFloatArray::FastDownCast(gradient);
-  const int gradientComponents = gradient ? gradient->GetNumberOfComponents() : 1;
-  // One pass per brick: each sample's colour and opacity, and the brick's list of the samples
-  // that are not transparent, in the list's place at the brick's start (see SplatInput).
-  const vtkIdType nb = ob->GetNumberOfBricks();
-  const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
-  in.VisibleEnds.resize(static_cast<size_t>(nb));
-  in.VisibleOffsets.resize(static_cast<size_t>(ob->GetNumberOfSamples()));
-  // Whether no sample of brick b can take an opacity above 0, from its ranges alone: the
-  // table entries its samples can reach (their scalars -+ the largest gradient's half cell, the
-  // averages below) are all 0, and a surface's non-finite scalars (drawn at 0) are too.
+  std::vector<double> inverseCount(TableSize);
+  for (int d = 0; d < TableSize; ++d)
+  {
+    inverseCount[static_cast<size_t>(d)] = 1.0 / (d + 1);
+  }
+  // Whether no sample of brick b can take an opacity above 0, from the entries it reaches
+  // alone (and a surface's non-finite scalars, drawn at 0).
   auto transparentBrick = [&](vtkIdType b) {
     for (int c = 0; c < in.MaterialsUsed; ++c)
     {
-      const Level::BrickRange& r = in.BrickRanges[static_cast<size_t>(b * MaximumComponents + c)];
-      const bool surface = this->SurfaceComponent[c];
-      if (r.Min <= r.Max)
+      const Level::BrickKeys& r = in.BrickRanges[static_cast<size_t>(b * MaximumComponents + c)];
+      const int lo = across[c] ? r.Low : r.K0, hi = across[c] ? r.High : r.K1;
+      if (lo <= hi &&
+        opaqueCount[c][static_cast<size_t>(hi + 1)] != opaqueCount[c][static_cast<size_t>(lo)])
       {
-        const double reach = surface || !gradient ? 0.0 : 0.5 * r.Gradient * cell;
-        const int k0 = index(c, r.Min - reach), k1 = index(c, r.Max + reach);
-        if (opaqueCount[c][static_cast<size_t>(k1 + 1)] != opaqueCount[c][static_cast<size_t>(k0)])
-        {
-          return false;
-        }
+        return false;
       }
-      if (r.NonFinite && surface && opacityTable[c][static_cast<size_t>(index(c, 0.0))] > 0.0f)
+      if (r.NonFinite && this->SurfaceComponent[c] &&
+        opaqueCount[c][static_cast<size_t>(zero[c] + 1)] != opaqueCount[c][static_cast<size_t>(zero[c])])
       {
         return false;
       }
     }
     return true;
   };
-  auto classifyBricks = [&](auto scalarOf) {
-    vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
-      for (vtkIdType b = b0; b < b1; ++b)
+  // One pass per brick: each sample's colour and opacity from its table entries, and the
+  // brick's list of the samples that are not transparent, in the list's place at the brick's
+  // start (see SplatInput).
+  const vtkIdType nb = ob->GetNumberOfBricks();
+  const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
+  in.VisibleEnds.resize(static_cast<size_t>(nb));
+  in.VisibleOffsets.resize(static_cast<size_t>(ob->GetNumberOfSamples()));
+  vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
+    for (vtkIdType b = b0; b < b1; ++b)
+    {
+      std::int64_t visible = starts[b];
+      if (transparentBrick(b))
       {
-        std::int64_t visible = starts[b];
-        if (transparentBrick(b))
+        for (vtkIdType i = starts[b]; everyBrick && i < starts[b + 1]; ++i)
         {
-          for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
-          {
-            in.Samples[static_cast<size_t>(i)].Opacity = 0.0f;
-          }
-          in.VisibleEnds[static_cast<size_t>(b)] = visible;
-          continue;
-        }
-        for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
-        {
-          obuffer::SplatSample& sample = in.Samples[static_cast<size_t>(i)];
-          const int c = sample.Material;
-          double s = scalarOf(i);
-          std::uint8_t* rgb = sample.Color;
-          if (!std::isfinite(s))
-          {
-            // A surface merged without the scalar array (vtkMergeOBuffers fills NaN) is drawn
-            // at scalar 0 of its component's functions; a volume sample without a value is
-            // empty.
-            if (!this->SurfaceComponent[c])
-            {
-              sample.Opacity = 0.0f;
-              continue;
-            }
-            s = 0.0;
-          }
-          // A volume sample stands for the scalars across its cell, s -+ |grad s| cell / 2: its
-          // opacity is the transfer function's average over that range, which keeps sharp
-          // transfer functions from terracing into slices.
-          double g = 0.0;
-          if (gradient && !this->SurfaceComponent[c])
-          {
-            g = floatGradient ? floatGradient->GetPointer(0)[i * gradientComponents]
-                              : gradient->GetComponent(i, 0);
-          }
-          const int k = index(c, s);
-          const int k0 = index(c, s - 0.5 * g * cell), k1 = index(c, s + 0.5 * g * cell);
-          const double a = k1 > k0 && std::isfinite(g)
-            ? (opacitySum[c][static_cast<size_t>(k1 + 1)] -
-                opacitySum[c][static_cast<size_t>(k0)]) /
-              (k1 - k0 + 1)
-            : opacityTable[c][static_cast<size_t>(k)];
-          for (int j = 0; j < 3; ++j)
-          {
-            rgb[j] = colorTable[c][static_cast<size_t>(3 * k + j)];
-          }
-          // The opacity for the sample's length, in single precision as the record keeps it
-          // (powf is several times faster than pow, and most samples of a CT are air: 0).
-          const float af = static_cast<float>(a);
-          sample.Opacity = exponent[c] == 1.0 || af == 0.0f
-            ? af
-            : 1.0f - std::pow(1.0f - af, static_cast<float>(exponent[c]));
-          if (sample.Opacity > 0.0f)
-          {
-            in.VisibleOffsets[static_cast<size_t>(visible++)] =
-              static_cast<std::uint32_t>(i - starts[b]);
-          }
+          in.Samples[static_cast<size_t>(i)].Opacity = 0.0f;
         }
         in.VisibleEnds[static_cast<size_t>(b)] = visible;
+        continue;
       }
-    });
-  };
-  // The scalars read through their own type (vtkArrayDispatch), not a virtual call each.
-  vtkDataArray* scalars = in.Scalars;
-  if (!scalars)
-  {
-    classifyBricks([](vtkIdType) { return 0.0; });
-  }
-  else if (!vtkArrayDispatch::Dispatch::Execute(scalars, [&](auto* array) {
-             const auto values = vtk::DataArrayValueRange(array);
-             const vtkIdType components = array->GetNumberOfComponents();
-             classifyBricks(
-               [&](vtkIdType i) { return static_cast<double>(values[i * components]); });
-           }))
-  {
-    classifyBricks([&](vtkIdType i) { return scalars->GetComponent(i, 0); });
-  }
+      for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
+      {
+        obuffer::SplatSample& sample = in.Samples[static_cast<size_t>(i)];
+        const int c = sample.Material;
+        const Level::TableKeys key = in.Keys[static_cast<size_t>(i)];
+        int k = key.K, low = key.Low, high = key.High;
+        if (key.K == Level::NoScalar)
+        {
+          // A surface merged without the scalar array (vtkMergeOBuffers fills NaN) is drawn
+          // at scalar 0 of its component's functions; a volume sample without a value is
+          // empty.
+          if (!this->SurfaceComponent[c])
+          {
+            sample.Opacity = 0.0f;
+            continue;
+          }
+          k = low = high = zero[c];
+        }
+        else if (!across[c])
+        {
+          low = high = k;
+        }
+        // The average over the entries across the cell: what the cell covers, averaged
+        // across it, which keeps sharp transfer functions from terracing into slices.
+        const double* sum = opacitySum[c].data();
+        sample.Opacity = static_cast<float>(
+          (sum[high + 1] - sum[low]) * inverseCount[static_cast<size_t>(high - low)]);
+        const std::uint8_t* rgb = colorTable[c].data() + 3 * k;
+        sample.Color[0] = rgb[0];
+        sample.Color[1] = rgb[1];
+        sample.Color[2] = rgb[2];
+        if (sample.Opacity > 0.0f)
+        {
+          in.VisibleOffsets[static_cast<size_t>(visible++)] =
+            static_cast<std::uint32_t>(i - starts[b]);
+        }
+      }
+      in.VisibleEnds[static_cast<size_t>(b)] = visible;
+    }
+  });
   in.ClassifiedProperty = property;
   in.ClassifiedTime = time;
+  in.ClassifiedEveryBrick = everyBrick;
 }
 
 vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::SplatCamera& view)
@@ -635,7 +688,7 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   }
 
   Level& level = this->LevelFor(view);
-  this->Classify(level, property);
+  { auto t0 = std::chrono::steady_clock::now(); this->Classify(level, property); if (getenv("CLT")) fprintf(stderr, "classify %g ms\n", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()); }
   vtkOBuffer* ob = level.OBuffer;
   obuffer::SplatInput input;
   ob->GetGrid(input.BaseGrid);
