@@ -663,3 +663,52 @@ TEST(SplatMapperStability, TransparentBricksAreFoundFromTheirRanges)
   const StepView between_walked = DrawStep(ob, 40.0, 60.0, true, false);
   EXPECT_EQ(Coverage(between_walked.Image), 0.0);
 }
+
+// An edit of the transfer function reclassifies to what a fresh mapper gets. With brick
+// skipping on, the records of the bricks it leaves keep their old colour and opacity (the
+// renderer never reads them); turning skipping off must classify those too, or the brick that
+// the first function showed would still show.
+TEST(SplatMapperStability, EditsAndSkippingSwitchesClassifyAsAFreshMapper)
+{
+  vtkSmartPointer<vtkOBuffer> ob = Step();
+  auto band = [](vtkPiecewiseFunction* f, double lo, double hi) {
+    f->RemoveAllPoints();
+    f->AddPoint(-100.0, 0.0);
+    f->AddPoint(lo - 0.01, 0.0);
+    f->AddPoint(lo, 0.8);
+    f->AddPoint(hi, 0.8);
+    f->AddPoint(hi + 0.01, 0.0);
+    f->AddPoint(200.0, 0.0);
+  };
+  auto look = [](Scene& scene) {
+    vtkCamera* c = scene.Renderer->GetActiveCamera();
+    c->SetFocalPoint(16, 8, 8);
+    c->SetPosition(-40, 8, 8);
+    c->SetViewUp(0, 0, 1);
+    scene.Renderer->ResetCameraClippingRange();
+  };
+  Scene edited(ob);
+  look(edited);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  band(opacity, 90.0, 100.0); // the brick of scalar 100 only
+  edited.Property->SetScalarOpacity(opacity);
+  const std::vector<float> first = edited.Render();
+  EXPECT_EQ(edited.Mapper->GetLastBricksTransparent(), 1);
+  band(opacity, 10.0, 20.0); // the other brick only (through its gradient)
+  const std::vector<float> second = edited.Render();
+  EXPECT_EQ(edited.Mapper->GetLastBricksTransparent(), 1);
+  edited.Mapper->SkipTransparentBricksOff();
+  const std::vector<float> walked = edited.Render();
+
+  Scene fresh(ob);
+  look(fresh);
+  vtkNew<vtkPiecewiseFunction> direct;
+  band(direct, 10.0, 20.0);
+  fresh.Property->SetScalarOpacity(direct);
+  const std::vector<float> expected = fresh.Render();
+  EXPECT_GT(Coverage(first), 0.05);
+  EXPECT_GT(Coverage(expected), 0.05);
+  EXPECT_LT(Psnr(first, expected), 40.0); // the two functions show different layers
+  EXPECT_GT(Psnr(second, expected), 60.0);
+  EXPECT_GT(Psnr(walked, expected), 60.0);
+}
