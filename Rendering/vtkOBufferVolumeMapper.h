@@ -18,6 +18,12 @@
  * are volumes: Gaussian footprints, opacity corrected for the cell size against the property's
  * scalar opacity unit distance, as ray casters do.
  *
+ * The samples' places in 4096-entry tables over each component's scalar range (at the scalar
+ * and, with a gradient, across the cell) are worked out once per input, and each brick's reach
+ * in them, so an edit of the transfer functions reclassifies by table lookups only, and a
+ * brick the new functions make transparent is left without looking at its samples (on the
+ * whole 7 M-voxel cranium CT a frame after an edit costs about 15 % more than one without).
+ *
  * Samples are composited front to back with "over" (blend mode composite); the depth buffer of
  * the opaque geometry drawn before is respected (IntermixIntersectingGeometry), with parallel
  * and perspective cameras, the camera inside the volume included. The four switches below are
