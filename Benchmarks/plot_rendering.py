@@ -64,18 +64,21 @@ bars = []
 for case, names in (("surface", ("obuffer_splats", "obuffer_splats_full_resolution",
                                  "point_gaussian")),
                     ("lut", ("ct_lut_on", "ct_lut_off", "surface_lut_on", "surface_lut_off")),
-                    ("skipping", ("skipping_on", "skipping_off"))):
+                    ("skipping", ("skipping_on", "skipping_off")),
+                    ("transfer_function_edit", ("obuffer_splats", "obuffer_splats_edited",
+                                                "fixed_point", "fixed_point_edited"))):
     for n in names:
         m = method(case, n)
         if m:
             bars.append(("%s\n%s" % (case, n), m["median_s"] * 1000))
 if bars:
     ax.bar(range(len(bars)), [b[1] for b in bars],
-           color=["tab:blue" if "point_gaussian" not in b[0] else "tab:red" for b in bars])
+           color=["tab:red" if "point_gaussian" in b[0] or "fixed_point" in b[0] else "tab:blue"
+                  for b in bars])
     ax.set_xticks(range(len(bars)))
     ax.set_xticklabels([b[0] for b in bars], fontsize=7, rotation=30, ha="right")
 ax.set_ylabel("median frame time (ms)")
-ax.set_title("Cases 4-6: surface splats, lookup tables, brick skipping")
+ax.set_title("Cases 4-7: surface splats, lookup tables, brick skipping, an edit")
 ax.grid(True, axis="y", alpha=0.3)
 fig.suptitle("vtkOBufferVolumeMapper, %dx%d, %d views, %d threads (%s)"
              % (data["size"], data["size"], data["views"], data["threads"], data["smp_backend"]))
@@ -94,12 +97,12 @@ for c in data["cases"]:
             ("reference" if "psnr_db" in m else "")))
 
 
-def ratio(a, b):
+def ratio(a, b, paired=True):
     """Of medians; for a switch timed in turns (a carries "paired_ratio"), that one too."""
     if not (a and b):
         return "n/a"
     text = "%.2f" % (a["median_s"] / b["median_s"])
-    if "paired_ratio" in a:
+    if paired and "paired_ratio" in a:
         text += " (paired %.2f)" % a["paired_ratio"]
     return text
 
@@ -132,6 +135,14 @@ lines.append("| (5) LUT off / on, surface | %s | >= 1.25 |"
              % ratio(method("lut", "surface_lut_off"), method("lut", "surface_lut_on")))
 lines.append("| (6) skipping off / on | %s | >= 4 |"
              % ratio(method("skipping", "skipping_off"), method("skipping", "skipping_on")))
+edited = "transfer_function_edit"
+lines.append("| (7) frame after a transfer-function edit / without, ours, whole CT | %s | |"
+             % ratio(method(edited, "obuffer_splats_edited"), method(edited, "obuffer_splats")))
+lines.append("| (7) the same, FixedPoint | %s | |"
+             % ratio(method(edited, "fixed_point_edited"), method(edited, "fixed_point")))
+lines.append("| (7) ours / FixedPoint, frames after an edit | %s | |"
+             % ratio(method(edited, "obuffer_splats_edited"), method(edited, "fixed_point_edited"),
+                   paired=False))
 with open(os.path.join(out, "rendering_table.md"), "w") as f:
     f.write("\n".join(lines) + "\n")
 print("wrote %s and %s" % (os.path.join(out, "rendering.png"), os.path.join(out, "rendering_table.md")))
