@@ -383,7 +383,7 @@ inline Vec3 ClosestPointOnPolygon(const Vec3& p, const Polygon& poly)
  * Closed-form eigenvalues (Smith 1961, trigonometric); the eigenvector of the eigenvalue
  * farther from the other two from cross products of the rows of m - lambda I (well
  * conditioned: its gap is at least half the spread), and the other two from the 2x2 problem
- * of m in the plane orthogonal to it, solved exactly (a Jacobi rotation). Cross products for
+ * of m in the plane orthogonal to it, solved by one Jacobi rotation (exact for 2x2). Cross products for
  * all three lose orthogonality (to 1e-6) where two eigenvalues are nearly equal: creases and
  * flat patches, the quadrics' usual case.
  */
@@ -439,21 +439,33 @@ inline void SymmetricEigen3(const double m[9], double values[3], Vec3 vectors[3]
   };
   const Vec3 mt = times(t), mu = times(u);
   const double tt = Dot(t, mt), tu = 0.5 * (Dot(t, mu) + Dot(u, mt)), uu = Dot(u, mu);
-  const double angle = 0.5 * std::atan2(2.0 * tu, tt - uu);
-  const double cs = std::cos(angle), sine = std::sin(angle);
-  const Vec3 high = t * cs + u * sine, low = u * cs - t * sine;
-  const double half = 0.5 * (tt + uu), radius = std::hypot(0.5 * (tt - uu), tu);
+  // The Jacobi rotation that diagonalizes [[tt, tu], [tu, uu]], by its tangent (no
+  // trigonometry: Golub and Van Loan, 8.5.2).
+  double tangent = 0.0;
+  if (tu != 0.0)
+  {
+    const double tau = (uu - tt) / (2.0 * tu);
+    tangent = (tau >= 0 ? 1.0 : -1.0) / (std::fabs(tau) + std::sqrt(1.0 + tau * tau));
+  }
+  const double cs = 1.0 / std::sqrt(1.0 + tangent * tangent), sine = tangent * cs;
+  Vec3 one = t * cs - u * sine, two = t * sine + u * cs;
+  double first = tt - tangent * tu, second = uu + tangent * tu;
+  if (first < second)
+  {
+    std::swap(one, two);
+    std::swap(first, second);
+  }
   if (largestSeparated)
   {
-    values[0] = std::max(separated, half + radius), vectors[0] = s;
-    values[1] = half + radius, vectors[1] = high;
-    values[2] = half - radius, vectors[2] = low;
+    values[0] = std::max(separated, first), vectors[0] = s;
+    values[1] = first, vectors[1] = one;
+    values[2] = second, vectors[2] = two;
   }
   else
   {
-    values[0] = half + radius, vectors[0] = high;
-    values[1] = half - radius, vectors[1] = low;
-    values[2] = std::min(separated, half - radius), vectors[2] = s;
+    values[0] = first, vectors[0] = one;
+    values[1] = second, vectors[1] = two;
+    values[2] = std::min(separated, second), vectors[2] = s;
   }
 }
 
