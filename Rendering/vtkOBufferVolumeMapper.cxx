@@ -128,6 +128,7 @@ struct vtkOBufferVolumeMapper::Level
 struct vtkOBufferVolumeMapper::Internals
 {
   vtkMTimeType InputTime = 0;
+  std::string SourceArray, GradientArray; // the array names the levels were prepared with
   // [0]: the input; [L]: built when a frame first needs it (null until then), dropped with the
   // input.
   std::vector<std::unique_ptr<Level>> Levels;
@@ -199,8 +200,12 @@ bool vtkOBufferVolumeMapper::UpdateInput()
     vtkErrorMacro("No input O-buffer.");
     return false;
   }
+  const std::string source = this->SourceArrayName ? this->SourceArrayName : "";
+  const std::string gradient =
+    this->GradientMagnitudeArrayName ? this->GradientMagnitudeArrayName : "";
   if (data->GetMTime() <= internal.InputTime && !internal.Levels.empty() &&
-    internal.Levels[0]->OBuffer->GetNumberOfSamples() > 0)
+    internal.Levels[0]->OBuffer->GetNumberOfSamples() > 0 && source == internal.SourceArray &&
+    gradient == internal.GradientArray)
   {
     return true;
   }
@@ -216,6 +221,8 @@ bool vtkOBufferVolumeMapper::UpdateInput()
   this->PrepareLevel(*level);
   internal.Levels.push_back(std::move(level));
   internal.InputTime = data->GetMTime();
+  internal.SourceArray = source;
+  internal.GradientArray = gradient;
   return true;
 }
 

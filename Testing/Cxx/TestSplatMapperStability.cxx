@@ -664,7 +664,8 @@ TEST(SplatMapperStability, TransparentBricksAreFoundFromTheirRanges)
   EXPECT_EQ(Coverage(between_walked.Image), 0.0);
 }
 
-// An edit of the transfer function reclassifies to what a fresh mapper gets. With brick
+// An edit of the transfer function reclassifies to what a fresh mapper gets, and so does a
+// change of the gradient array's name. With brick
 // skipping on, the records of the bricks it leaves keep their old colour and opacity (the
 // renderer never reads them); turning skipping off must classify those too, or the brick that
 // the first function showed would still show.
@@ -711,4 +712,8 @@ TEST(SplatMapperStability, EditsAndSkippingSwitchesClassifyAsAFreshMapper)
   EXPECT_LT(Psnr(first, expected), 40.0); // the two functions show different layers
   EXPECT_GT(Psnr(second, expected), 60.0);
   EXPECT_GT(Psnr(walked, expected), 60.0);
+  // Without the gradient the layer that shows through it is gone: a change of the array
+  // names prepares the input again.
+  edited.Mapper->SetGradientMagnitudeArrayName(nullptr);
+  EXPECT_EQ(Coverage(edited.Render()), 0.0);
 }
