@@ -216,6 +216,22 @@ def median_frame(window, frames=5):
     return sorted(times)[len(times) // 2]
 
 
+def edited_frame(window, function, frames=5):
+    """The median frame right after an edit of `function` (its fourth node moved by 0.01)."""
+    window.Render()
+    node = [0.0] * 4
+    function.GetNodeValue(3, node)
+    times = []
+    for k in range(frames):
+        function.SetNodeValue(3, (node[0], node[1] + (0.01 if k % 2 == 0 else 0.0), node[2], node[3]))
+        start = time.perf_counter()
+        window.Render()
+        window.WaitForCompletion()
+        times.append(time.perf_counter() - start)
+    function.SetNodeValue(3, node)
+    return sorted(times)[len(times) // 2]
+
+
 def frame_ms(seconds):
     return f"{seconds * 1e3:.1f} ms"
 
@@ -386,6 +402,11 @@ def hybrid(data, out, report):
     report.append(f"- the CT alone, 512^2: splatting {ours * 1e3:.0f} ms a frame "
                   f"(cranium_ct_splats.png), vtkFixedPointVolumeRayCastMapper {theirs * 1e3:.0f} ms "
                   f"(cranium_ct_fixed_point.png)")
+    # Editing the transfer function: we classify the samples again, FixedPoint as it casts.
+    ours_edited = edited_frame(window, opacity)
+    theirs_edited = edited_frame(ray_window, opacity)
+    report.append(f"- a frame right after an edit of the opacity function: splatting "
+                  f"{ours_edited * 1e3:.0f} ms, FixedPoint {theirs_edited * 1e3:.0f} ms")
 
 
 def main():
