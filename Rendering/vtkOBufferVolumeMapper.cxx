@@ -695,7 +695,7 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   }
 
   Level& level = this->LevelFor(view);
-  { auto t0 = std::chrono::steady_clock::now(); this->Classify(level, property); if (getenv("CLT")) fprintf(stderr, "classify %g ms\n", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()); }
+  this->Classify(level, property);
   vtkOBuffer* ob = level.OBuffer;
   obuffer::SplatInput input;
   ob->GetGrid(input.BaseGrid);
