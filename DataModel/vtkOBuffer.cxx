@@ -13,11 +13,13 @@
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
+#include "vtkSMPTools.h"
 #include "vtkTypeInt64Array.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnsignedShortArray.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -156,55 +158,107 @@ bool CheckStructure(vtkPolyData* data, obuffer::Grid& grid, std::string* why)
     {
       return Fail(why, "the brick table is not sorted, repeats a brick, or has an empty one");
     }
+  }
+  // The starts now rise from 0 to n: every brick's samples are in range. The samples are
+  // checked in parallel (an O-buffer is adopted by every filter and mapper it passes through);
+  // where one fails, a serial pass finds the first failure for the message.
+  auto inParallel = [](vtkIdType count, const auto& problem) -> const char* {
+    std::atomic<bool> bad(false);
+    vtkSMPTools::For(0, count, [&](vtkIdType b0, vtkIdType b1) {
+      for (vtkIdType b = b0; b < b1 && !bad.load(std::memory_order_relaxed); ++b)
+      {
+        if (problem(b))
+        {
+          bad = true;
+        }
+      }
+    });
+    for (vtkIdType b = 0; bad && b < count; ++b)
+    {
+      if (const char* p = problem(b))
+      {
+        return p;
+      }
+    }
+    return nullptr;
+  };
+  const char* problem = inParallel(nb, [&](vtkIdType b) -> const char* {
     std::int64_t corner[3];
     grid.GridPoint(k[b], 0, corner);
     for (vtkIdType i = s[b]; i < s[b + 1]; ++i)
     {
       if (l[i] > obuffer::LocalIndexMask || (i > s[b] && l[i] < l[i - 1]))
       {
-        return Fail(why, "OBufferLocalIndex is out of range or not sorted inside a brick");
+        return "OBufferLocalIndex is out of range or not sorted inside a brick";
       }
       const std::int64_t li[3] = { l[i] & m, (l[i] >> shift) & m, l[i] >> (2 * shift) };
       if ((grid.Dimension == 2 && li[2] != 0))
       {
-        return Fail(why, "OBufferLocalIndex is out of range for a 2D grid");
+        return "OBufferLocalIndex is out of range for a 2D grid";
       }
       for (int a = 0; a < grid.Dimension; ++a)
       {
         if (corner[a] + li[a] >= grid.Dimensions[a])
         {
-          return Fail(why, "a sample lies outside the base grid");
+          return "a sample lies outside the base grid";
         }
       }
     }
+    return nullptr;
+  });
+  if (problem)
+  {
+    return Fail(why, problem);
   }
+  // Offsets, by blocks of samples, read through their type.
+  constexpr vtkIdType Block = 65536;
+  const vtkIdType blocks = (n + Block - 1) / Block;
+  const int dimension = grid.Dimension;
   if (grid.BitsPerAxis > 0)
   {
-    const unsigned char* l = levels ? levels->GetPointer(0) : nullptr;
-    for (vtkIdType i = 0; i < n; ++i)
-    {
-      const int sampleBits = obuffer::SampleBits(grid.BitsPerAxis, l ? l[i] : 0);
-      const double top = static_cast<double>((1u << sampleBits) - 1);
-      for (int a = 0; a < grid.Dimension; ++a)
+    const unsigned char* lv = levels ? levels->GetPointer(0) : nullptr;
+    auto check = [&](const auto* o, std::uint32_t largest) -> const char* {
+      if (!lv && largest <= (1u << grid.BitsPerAxis) - 1)
       {
-        if (offsets->GetComponent(i, a) > top)
-        {
-          return Fail(why, "a quantized offset exceeds the bits per axis");
-        }
+        return nullptr; // the type cannot hold a larger offset
       }
-    }
+      return inParallel(blocks, [&](vtkIdType block) -> const char* {
+        for (vtkIdType i = block * Block; i < std::min(n, (block + 1) * Block); ++i)
+        {
+          const std::uint32_t top = (1u << obuffer::SampleBits(grid.BitsPerAxis, lv ? lv[i] : 0)) - 1;
+          for (int a = 0; a < dimension; ++a)
+          {
+            if (o[dimension * i + a] > top)
+            {
+              return "a quantized offset exceeds the bits per axis";
+            }
+          }
+        }
+        return nullptr;
+      });
+    };
+    problem = offsets->GetDataType() == VTK_UNSIGNED_CHAR
+      ? check(static_cast<vtkUnsignedCharArray*>(offsets)->GetPointer(0), 255u)
+      : check(static_cast<vtkUnsignedShortArray*>(offsets)->GetPointer(0), 65535u);
   }
   else
   {
     const float* o = static_cast<vtkFloatArray*>(offsets)->GetPointer(0);
-    const vtkIdType values = offsets->GetNumberOfValues();
-    for (vtkIdType v = 0; v < values; ++v)
-    {
-      if (!(o[v] >= -0.5f && o[v] <= 0.5f))
+    problem = inParallel(blocks, [&](vtkIdType block) -> const char* {
+      for (vtkIdType v = dimension * block * Block; v < dimension * std::min(n, (block + 1) * Block);
+           ++v)
       {
-        return Fail(why, "a float offset is outside [-1/2, 1/2] or not finite");
+        if (!(o[v] >= -0.5f && o[v] <= 0.5f))
+        {
+          return "a float offset is outside [-1/2, 1/2] or not finite";
+        }
       }
-    }
+      return nullptr;
+    });
+  }
+  if (problem)
+  {
+    return Fail(why, problem);
   }
   return true;
 }

@@ -508,6 +508,26 @@ TEST(OBuffer, SurvivesAPlainPolyDataAndIsAdopted)
   copy->GetLocalIndexArray()->SetValue(0, 4095);
   copy->GetLocalIndexArray()->SetValue(1, 0); // unsorted inside the first brick
   EXPECT_FALSE(vtkOBuffer::HasOBufferStructure(copy, &why));
+  EXPECT_NE(why.find("not sorted inside a brick"), std::string::npos) << why;
+
+  // A brick start far past the samples, the next one back in range: refused from the table
+  // alone, before any sample of the brick before it is read (under ASan, a read past the
+  // local index array fails the test).
+  ASSERT_GE(ob->GetNumberOfBricks(), 3);
+  vtkNew<vtkOBuffer> starts;
+  starts->DeepCopy(ob);
+  starts->GetBrickStartsArray()->SetValue(1, 1000 * ob->GetNumberOfSamples());
+  EXPECT_FALSE(vtkOBuffer::HasOBufferStructure(starts, &why));
+  EXPECT_NE(why.find("brick table"), std::string::npos) << why;
+
+  // Offsets beyond the bits per axis are found wherever they are (the check runs in blocks).
+  vtkNew<vtkOBuffer> coarse;
+  Build(coarse, samples, 4, vtkOBufferBuilder::KEEP_ALL);
+  ASSERT_TRUE(vtkOBuffer::HasOBufferStructure(coarse, &why)) << why;
+  vtkDataArray* offsets = coarse->GetPointData()->GetArray(vtkOBuffer::OffsetsArrayName());
+  offsets->SetComponent(offsets->GetNumberOfTuples() - 1, 2, 16); // 4 bits hold 0..15
+  EXPECT_FALSE(vtkOBuffer::HasOBufferStructure(coarse, &why));
+  EXPECT_NE(why.find("exceeds the bits per axis"), std::string::npos) << why;
 }
 
 // Raw-pointer and write access turn the position array into a plain double array.
