@@ -249,30 +249,41 @@ void vtkOBufferVolumeMapper::PrepareLevel(Level& in)
   // The renderer sizes its per-material work (surface layers, the surfaces-only shortcut) by
   // the materials the samples use, not by all four.
   std::atomic<int> largestMaterial(0);
-  vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
-    int largest = 0;
-    for (vtkIdType i = b; i < e; ++i)
-    {
-      obuffer::SplatSample& sample =
-        *new (&in.Samples[static_cast<size_t>(i)]) obuffer::SplatSample();
-      if (source)
+  // Normals are read through a float pointer where they are floats (the converters write
+  // them so), a virtual call each otherwise.
+  vtkFloatArray* floatNormals = vtkFloatArray::FastDownCast(normals);
+  auto normalOf = [&](vtkIdType i, int c) {
+    return floatNormals ? static_cast<double>(floatNormals->GetPointer(0)[3 * i + c])
+                        : normals->GetComponent(i, c);
+  };
+  WithValues(source, [&](auto sourceOf) {
+    vtkSMPTools::For(0, n, [&](vtkIdType b, vtkIdType e) {
+      int largest = 0;
+      for (vtkIdType i = b; i < e; ++i)
       {
-        const double s = source->GetComponent(i, 0);
-        sample.Material = static_cast<std::uint8_t>(std::max(0.0, std::min(3.0, s)));
-        largest = std::max(largest, static_cast<int>(sample.Material));
+        obuffer::SplatSample& sample =
+          *new (&in.Samples[static_cast<size_t>(i)]) obuffer::SplatSample();
+        if (source)
+        {
+          const double s = sourceOf(i);
+          sample.Material = static_cast<std::uint8_t>(std::max(0.0, std::min(3.0, s)));
+          largest = std::max(largest, static_cast<int>(sample.Material));
+        }
+        for (int c = 0; normals && c < 3; ++c)
+        {
+          const double v = normalOf(i, c);
+          const double unit = std::isfinite(v) ? std::max(-1.0, std::min(1.0, v)) : 0.0;
+          // Rounded half away from zero, as std::lround, without its call.
+          const double scaled = unit * obuffer::SplatSample::NormalScale;
+          sample.Normal[c] =
+            static_cast<std::int16_t>(scaled >= 0.0 ? scaled + 0.5 : scaled - 0.5);
+        }
       }
-      for (int c = 0; normals && c < 3; ++c)
+      int seen = largestMaterial.load();
+      while (largest > seen && !largestMaterial.compare_exchange_weak(seen, largest))
       {
-        const double v = normals->GetComponent(i, c);
-        const double unit = std::isfinite(v) ? std::max(-1.0, std::min(1.0, v)) : 0.0;
-        sample.Normal[c] =
-          static_cast<std::int16_t>(std::lround(unit * obuffer::SplatSample::NormalScale));
       }
-    }
-    int seen = largestMaterial.load();
-    while (largest > seen && !largestMaterial.compare_exchange_weak(seen, largest))
-    {
-    }
+    });
   });
   in.MaterialsUsed = 1 + largestMaterial.load();
   // The scalar range of each component (per brick, then reduced), which the tables span.
