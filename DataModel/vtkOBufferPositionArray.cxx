@@ -4,12 +4,14 @@
 #include "vtkFloatArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkObjectFactory.h"
+#include "vtkSMPThreadLocal.h"
 #include "vtkSMPTools.h"
 #include "vtkTypeInt64Array.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnsignedShortArray.h"
 
 #include <algorithm>
+#include <array>
 
 vtkStandardNewMacro(vtkOBufferPositionArray);
 
@@ -73,6 +75,62 @@ void vtkOBufferPositionArray::DecodeTuple(vtkIdType tupleIdx, double x[3]) const
     static_cast<vtkIdType>(std::upper_bound(starts, starts + this->NumberOfBricks, tupleIdx) -
       starts) -
     1;
+  this->DecodeInBrick(brick, tupleIdx, x);
+}
+
+bool vtkOBufferPositionArray::ComputeScalarRange(double* ranges)
+{
+  if (!this->IsDecoding())
+  {
+    return this->Superclass::ComputeScalarRange(ranges);
+  }
+  const vtkIdType n = this->GetNumberOfTuples();
+  if (n == 0)
+  {
+    return false;
+  }
+  vtkSMPThreadLocal<std::array<double, 6>> local(std::array<double, 6>{ VTK_DOUBLE_MAX,
+    -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX });
+  vtkSMPTools::For(0, this->NumberOfBricks, [&](vtkIdType b0, vtkIdType b1) {
+    std::array<double, 6>& r = local.Local();
+    double x[3];
+    for (vtkIdType b = b0; b < b1; ++b)
+    {
+      for (vtkIdType i = this->BrickStartData[b]; i < this->BrickStartData[b + 1]; ++i)
+      {
+        this->DecodeInBrick(b, i, x);
+        for (int a = 0; a < 3; ++a)
+        {
+          r[2 * a] = std::min(r[2 * a], x[a]);
+          r[2 * a + 1] = std::max(r[2 * a + 1], x[a]);
+        }
+      }
+    }
+  });
+  for (int a = 0; a < 3; ++a)
+  {
+    ranges[2 * a] = VTK_DOUBLE_MAX;
+    ranges[2 * a + 1] = -VTK_DOUBLE_MAX;
+  }
+  for (const std::array<double, 6>& r : local)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      ranges[2 * a] = std::min(ranges[2 * a], r[2 * a]);
+      ranges[2 * a + 1] = std::max(ranges[2 * a + 1], r[2 * a + 1]);
+    }
+  }
+  return true;
+}
+
+bool vtkOBufferPositionArray::ComputeFiniteScalarRange(double* ranges)
+{
+  return this->IsDecoding() ? this->ComputeScalarRange(ranges)
+                            : this->Superclass::ComputeFiniteScalarRange(ranges);
+}
+
+void vtkOBufferPositionArray::DecodeInBrick(vtkIdType brick, vtkIdType tupleIdx, double x[3]) const
+{
   std::int64_t ijk[3];
   this->Grid.GridPoint(this->BrickKeyData[brick], this->LocalData[tupleIdx], ijk);
   const int d = this->Grid.Dimension;

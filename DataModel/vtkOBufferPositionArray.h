@@ -119,6 +119,17 @@ protected:
   vtkOBufferPositionArray();
   ~vtkOBufferPositionArray() override;
 
+  ///@{
+  /// The bounds of the samples (what vtkPoints::ComputeBounds asks for), decoded brick by
+  /// brick in parallel: the generic path decodes each tuple once per component, through a
+  /// virtual call and a search for its brick each time. Positions are always finite.
+  bool ComputeScalarRange(double* ranges) override;
+  bool ComputeFiniteScalarRange(double* ranges) override;
+  ///@}
+
+  /// Position of sample tupleIdx of brick `brick`.
+  void DecodeInBrick(vtkIdType brick, vtkIdType tupleIdx, double x[3]) const;
+
   bool AllocateTuples(vtkIdType numTuples);
   bool ReallocateTuples(vtkIdType numTuples);
   void Materialize();

@@ -609,3 +609,51 @@ TEST(OBuffer, MemoryFollowsSamplesNotCells)
     EXPECT_LE(fine - coarse, 2.0) << bits << " bits";
   }
 }
+
+// The bounds (vtkPoints::ComputeBounds, through the position array's own range) are the
+// extremes of the decoded positions, in 3D, in 2D, with float offsets and once materialized.
+TEST(OBuffer, BoundsAreTheExtremesOfTheDecodedPositions)
+{
+  const auto samples = RandomSamples(20000, -1.0, 11.0, 23);
+  for (int dimension : { 3, 2 })
+  {
+    for (int bits : { 8, 3, 0 })
+    {
+      vtkNew<vtkOBuffer> ob;
+      Build(ob, samples, bits, vtkOBufferBuilder::KEEP_ALL, 40, 0.25, dimension);
+      ASSERT_GT(ob->GetNumberOfSamples(), 1000);
+      double expected[6] = { VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX,
+        VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
+      for (vtkIdType i = 0; i < ob->GetNumberOfSamples(); ++i)
+      {
+        double x[3];
+        ob->GetSamplePosition(i, x);
+        for (int a = 0; a < 3; ++a)
+        {
+          expected[2 * a] = std::min(expected[2 * a], x[a]);
+          expected[2 * a + 1] = std::max(expected[2 * a + 1], x[a]);
+        }
+      }
+      double bounds[6];
+      ob->GetBounds(bounds);
+      for (int k = 0; k < 6; ++k)
+      {
+        EXPECT_EQ(bounds[k], expected[k]) << "dimension " << dimension << ", bits " << bits;
+      }
+      double range[2];
+      ob->GetPoints()->GetData()->GetRange(range, 1);
+      EXPECT_EQ(range[0], expected[2]);
+      EXPECT_EQ(range[1], expected[3]);
+      // Materialized (a raw pointer asked for), the plain array's range is the same.
+      vtkNew<vtkOBuffer> copy;
+      copy->DeepCopy(ob);
+      copy->GetPoints()->GetData()->GetVoidPointer(0);
+      copy->GetPoints()->Modified();
+      copy->GetBounds(bounds);
+      for (int k = 0; k < 6; ++k)
+      {
+        EXPECT_EQ(bounds[k], expected[k]);
+      }
+    }
+  }
+}
