@@ -383,11 +383,7 @@ bool vtkOBuffer::Adopt(vtkPolyData* data, std::string* why)
   {
     return this->UpdateFromArrays(why);
   }
-  if (!HasOBufferStructure(data, why))
-  {
-    this->Initialize();
-    return false;
-  }
+  // Checked once, after the copy (which shares the arrays); on failure nothing is kept.
   this->vtkPolyData::ShallowCopy(data);
   if (!this->UpdateFromArrays(why))
   {
