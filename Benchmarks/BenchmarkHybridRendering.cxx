@@ -278,6 +278,20 @@ struct Case
   std::vector<Timing> Methods;
 };
 
+/// Adds "paired_ratio" to `a`: the median over the views of a's frame over b's, for two
+/// timings of OrbitInTurns.
+void AddPairedRatio(Timing& a, const Timing& b)
+{
+  std::vector<double> ratios;
+  for (size_t v = 0; v < a.Frames.size() && v < b.Frames.size(); ++v)
+  {
+    ratios.push_back(a.Frames[v] / b.Frames[v]);
+  }
+  std::ostringstream ratio;
+  ratio << ", \"paired_ratio\": " << Median(ratios);
+  a.Extra += ratio.str();
+}
+
 std::string Json(const Case& c)
 {
   std::ostringstream o;
@@ -322,14 +336,7 @@ struct Ours
     std::vector<Timing> t = OrbitInTurns(this->View,
       { State(onMethod, [&]() { set(true); }), State(offMethod, [&]() { set(false); }) },
       this->Mapper);
-    std::vector<double> ratios;
-    for (int v = 0; v < Views; ++v)
-    {
-      ratios.push_back(t[1].Frames[static_cast<size_t>(v)] / t[0].Frames[static_cast<size_t>(v)]);
-    }
-    std::ostringstream ratio;
-    ratio << ", \"paired_ratio\": " << Median(ratios);
-    t[1].Extra += ratio.str();
+    AddPairedRatio(t[1], t[0]);
     set(true);
     return { t[0], t[1] };
   }
@@ -615,14 +622,7 @@ int main(int argc, char* argv[])
                            vtkOBufferVolumeMapper* mapper) {
       std::vector<Timing> t = OrbitInTurns(
         scene, { State(name + "_edited", editor(property)), State(name, nullptr) }, mapper);
-      std::vector<double> ratios;
-      for (int v = 0; v < Views; ++v)
-      {
-        ratios.push_back(t[0].Frames[static_cast<size_t>(v)] / t[1].Frames[static_cast<size_t>(v)]);
-      }
-      std::ostringstream ratio;
-      ratio << ", \"paired_ratio\": " << Median(ratios);
-      t[0].Extra += ratio.str();
+      AddPairedRatio(t[0], t[1]);
       return t;
     };
     vtkNew<vtkVolumeProperty> ours;
