@@ -78,6 +78,43 @@ void vtkOBufferPositionArray::DecodeTuple(vtkIdType tupleIdx, double x[3]) const
   this->DecodeInBrick(brick, tupleIdx, x);
 }
 
+namespace
+{
+template <typename T>
+void DecodeInto(const vtkOBufferPositionArray* array, vtkIdType bricks, const vtkIdType* starts,
+  const std::vector<double>& buffer, T* out)
+{
+  if (!array->IsDecoding())
+  {
+    std::copy(buffer.begin(), buffer.end(), out);
+    return;
+  }
+  vtkSMPTools::For(0, bricks, [&](vtkIdType b0, vtkIdType b1) {
+    double x[3];
+    for (vtkIdType b = b0; b < b1; ++b)
+    {
+      for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
+      {
+        array->DecodeInBrick(b, i, x);
+        out[3 * i] = static_cast<T>(x[0]);
+        out[3 * i + 1] = static_cast<T>(x[1]);
+        out[3 * i + 2] = static_cast<T>(x[2]);
+      }
+    }
+  });
+}
+} // namespace
+
+void vtkOBufferPositionArray::DecodeAll(double* out) const
+{
+  DecodeInto(this, this->NumberOfBricks, this->BrickStartData, this->Buffer, out);
+}
+
+void vtkOBufferPositionArray::DecodeAll(float* out) const
+{
+  DecodeInto(this, this->NumberOfBricks, this->BrickStartData, this->Buffer, out);
+}
+
 bool vtkOBufferPositionArray::ComputeScalarRange(double* ranges)
 {
   if (!this->IsDecoding())
@@ -165,12 +202,7 @@ void vtkOBufferPositionArray::Materialize()
   }
   const vtkIdType n = this->GetNumberOfTuples();
   std::vector<double> buffer(static_cast<size_t>(3 * n));
-  vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
-    for (vtkIdType i = begin; i < end; ++i)
-    {
-      this->DecodeTuple(i, buffer.data() + 3 * i);
-    }
-  });
+  this->DecodeAll(buffer.data());
   this->Buffer.swap(buffer);
   this->Offsets = nullptr;
   this->Local = nullptr;

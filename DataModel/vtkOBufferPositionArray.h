@@ -57,6 +57,15 @@ public:
 
   /// Position of a sample, decoded (the hot path behind every read).
   void DecodeTuple(vtkIdType tupleIdx, double x[3]) const;
+  /// The same for a sample whose brick is known (no search for it).
+  void DecodeInBrick(vtkIdType brick, vtkIdType tupleIdx, double x[3]) const;
+
+  ///@{
+  /// Every position, three values per tuple, into `out` (GetNumberOfTuples() * 3 values),
+  /// decoded brick by brick in parallel (no search for each tuple's brick).
+  void DecodeAll(double* out) const;
+  void DecodeAll(float* out) const;
+  ///@}
 
   ///@{
   /// vtkGenericDataArray's concept.
@@ -126,9 +135,6 @@ protected:
   bool ComputeScalarRange(double* ranges) override;
   bool ComputeFiniteScalarRange(double* ranges) override;
   ///@}
-
-  /// Position of sample tupleIdx of brick `brick`.
-  void DecodeInBrick(vtkIdType brick, vtkIdType tupleIdx, double x[3]) const;
 
   bool AllocateTuples(vtkIdType numTuples);
   bool ReallocateTuples(vtkIdType numTuples);

@@ -13,7 +13,6 @@
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
-#include "vtkSMPTools.h"
 
 #include <numeric>
 #include <string>
@@ -26,21 +25,6 @@ vtkOBufferToPolyData::~vtkOBufferToPolyData() = default;
 
 namespace
 {
-template <typename T>
-void Decode(vtkOBufferPositionArray* positions, T* out, vtkIdType n)
-{
-  vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
-    double x[3];
-    for (vtkIdType i = begin; i < end; ++i)
-    {
-      positions->GetTypedTuple(i, x);
-      out[3 * i] = static_cast<T>(x[0]);
-      out[3 * i + 1] = static_cast<T>(x[1]);
-      out[3 * i + 2] = static_cast<T>(x[2]);
-    }
-  });
-}
-
 /// Removes the arrays whose names `structure` accepts (the O-buffer's own).
 void RemoveArrays(vtkFieldData* data, bool (*structure)(const char*))
 {
@@ -81,7 +65,7 @@ int vtkOBufferToPolyData::RequestData(
     vtkNew<vtkFloatArray> xyz;
     xyz->SetNumberOfComponents(3);
     xyz->SetNumberOfTuples(n);
-    Decode(positions, xyz->GetPointer(0), n);
+    positions->DecodeAll(xyz->GetPointer(0));
     points->SetData(xyz);
   }
   else
@@ -89,7 +73,7 @@ int vtkOBufferToPolyData::RequestData(
     vtkNew<vtkDoubleArray> xyz;
     xyz->SetNumberOfComponents(3);
     xyz->SetNumberOfTuples(n);
-    Decode(positions, xyz->GetPointer(0), n);
+    positions->DecodeAll(xyz->GetPointer(0));
     points->SetData(xyz);
   }
   output->SetPoints(points);

@@ -640,6 +640,23 @@ TEST(OBuffer, BoundsAreTheExtremesOfTheDecodedPositions)
       {
         EXPECT_EQ(bounds[k], expected[k]) << "dimension " << dimension << ", bits " << bits;
       }
+      // DecodeAll (brick by brick) gives each position as GetSamplePosition does.
+      auto* positions = vtkOBufferPositionArray::SafeDownCast(ob->GetPoints()->GetData());
+      ASSERT_NE(positions, nullptr);
+      std::vector<double> all(static_cast<size_t>(3 * ob->GetNumberOfSamples()));
+      std::vector<float> allFloat(all.size());
+      positions->DecodeAll(all.data());
+      positions->DecodeAll(allFloat.data());
+      for (vtkIdType i = 0; i < ob->GetNumberOfSamples(); ++i)
+      {
+        double x[3];
+        ob->GetSamplePosition(i, x);
+        for (int a = 0; a < 3; ++a)
+        {
+          ASSERT_EQ(all[static_cast<size_t>(3 * i + a)], x[a]);
+          ASSERT_EQ(allFloat[static_cast<size_t>(3 * i + a)], static_cast<float>(x[a]));
+        }
+      }
       double range[2];
       ob->GetPoints()->GetData()->GetRange(range, 1);
       EXPECT_EQ(range[0], expected[2]);
