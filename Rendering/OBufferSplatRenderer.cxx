@@ -508,13 +508,13 @@ public:
     const int edge = static_cast<int>(g.BrickEdge());
     const int shift = g.BrickShift();
     const int rows = g.Dimension == 3 ? edge * edge : edge;
-    const std::int64_t first = this->In.BrickStarts[fb.Index];
-    // Positions [begin, end) of the brick's samples, or of its entries in the visible list.
-    const std::int64_t begin = first;
+    // Positions [begin, end) of the brick's samples, or of its entries in the visible list
+    // (which has the brick's own place, SplatInput::VisibleEnds).
+    const std::int64_t begin = this->In.BrickStarts[fb.Index];
     const std::int64_t end =
       Listed ? this->In.VisibleEnds[fb.Index] : this->In.BrickStarts[fb.Index + 1];
     auto sample = [&](std::int64_t position) -> std::int64_t {
-      return Listed ? first + this->In.VisibleOffsets[position] : position;
+      return Listed ? begin + this->In.VisibleOffsets[position] : position;
     };
     // The walk below visits the brick's records slab by slab, forwards or backwards, which
     // the hardware prefetcher does not follow: ask for all of them now (a brick's records are

@@ -205,10 +205,13 @@ def constant_functions(prop, component, rgb, alpha):
     prop.SetScalarOpacity(component, opacity)
 
 
-def median_frame(window, frames=5):
+def median_frame(window, frames=5, before_each=None):
+    """The median frame after a warm-up one; before_each(k), if given, runs untimed first."""
     window.Render()
     times = []
-    for _ in range(frames):
+    for k in range(frames):
+        if before_each:
+            before_each(k)
         start = time.perf_counter()
         window.Render()
         window.WaitForCompletion()
@@ -218,18 +221,15 @@ def median_frame(window, frames=5):
 
 def edited_frame(window, function, frames=5):
     """The median frame right after an edit of `function` (its fourth node moved by 0.01)."""
-    window.Render()
     node = [0.0] * 4
     function.GetNodeValue(3, node)
-    times = []
-    for k in range(frames):
+
+    def edit(k):
         function.SetNodeValue(3, (node[0], node[1] + (0.01 if k % 2 == 0 else 0.0), node[2], node[3]))
-        start = time.perf_counter()
-        window.Render()
-        window.WaitForCompletion()
-        times.append(time.perf_counter() - start)
+
+    frame = median_frame(window, frames, edit)
     function.SetNodeValue(3, node)
-    return sorted(times)[len(times) // 2]
+    return frame
 
 
 def frame_ms(seconds):

@@ -10,6 +10,7 @@
 #include "vtkOBuffer.h"
 #include "vtkObject.h"
 #include "vtkPointData.h"
+#include "vtkPointSet.h"
 #include "vtkSmartPointer.h"
 
 #include <gtest/gtest.h>
@@ -93,6 +94,22 @@ inline void ExpectIdentical(vtkOBuffer* a, vtkOBuffer* b)
   for (const char* name : { vtkOBuffer::BrickKeysArrayName(), vtkOBuffer::BrickStartsArrayName() })
   {
     same(a->GetFieldData()->GetArray(name), b->GetFieldData()->GetArray(name), name);
+  }
+}
+
+/// Every `stride`-th point of `points` is exactly its O-buffer sample's decoded position
+/// (vtkOBuffer::GetSamplePosition), for the tests of what a filter outputs as points.
+inline void ExpectPointsAtSamples(vtkOBuffer* ob, vtkPointSet* points, vtkIdType stride = 1)
+{
+  ASSERT_EQ(points->GetNumberOfPoints(), ob->GetNumberOfSamples());
+  for (vtkIdType i = 0; i < ob->GetNumberOfSamples(); i += stride)
+  {
+    double a[3], b[3];
+    ob->GetSamplePosition(i, a);
+    points->GetPoint(i, b);
+    ASSERT_EQ(a[0], b[0]) << "sample " << i;
+    ASSERT_EQ(a[1], b[1]) << "sample " << i;
+    ASSERT_EQ(a[2], b[2]) << "sample " << i;
   }
 }
 

@@ -2,6 +2,7 @@
 // Adaptive O-buffers (paper §2, Figure 1c): samples of level L keep b bits inside a subcell
 // 2^-L cells wide (their offsets have b + L bits); data model, files, mesh conversion, splatting.
 #include "OBufferGrid.h"
+#include "OBufferTestUtilities.h"
 #include "vtkFloatArray.h"
 #include "vtkMath.h"
 #include "vtkNew.h"
@@ -243,16 +244,7 @@ TEST(AdaptiveOBuffer, ToPolyDataDropsTheStructureArrays)
   vtkOBuffer* ob = convert->GetOutput();
   ASSERT_TRUE(ob->IsAdaptive());
   vtkPolyData* cloud = points->GetOutput();
-  ASSERT_EQ(cloud->GetNumberOfPoints(), ob->GetNumberOfSamples());
-  for (vtkIdType s = 0; s < ob->GetNumberOfSamples(); ++s)
-  {
-    double a[3], b[3];
-    ob->GetSamplePosition(s, a);
-    cloud->GetPoint(s, b);
-    ASSERT_EQ(a[0], b[0]);
-    ASSERT_EQ(a[1], b[1]);
-    ASSERT_EQ(a[2], b[2]);
-  }
+  obuffer_test::ExpectPointsAtSamples(ob, cloud);
   for (int a = 0; a < cloud->GetPointData()->GetNumberOfArrays(); ++a)
   {
     EXPECT_FALSE(vtkOBuffer::IsStructurePointArrayName(cloud->GetPointData()->GetArrayName(a)))

@@ -346,15 +346,7 @@ TEST(PointsToOBuffer, BackToPolyData)
   EXPECT_NE(pd->GetPointData()->GetArray("InputId"), nullptr);
   EXPECT_EQ(pd->GetPoints()->GetDataType(), VTK_DOUBLE);
   vtkOBuffer* ob = toOB->GetOBufferOutput();
-  for (vtkIdType i = 0; i < pd->GetNumberOfPoints(); i += 97)
-  {
-    double a[3], b[3];
-    ob->GetSamplePosition(i, a);
-    pd->GetPoint(i, b);
-    ASSERT_EQ(a[0], b[0]);
-    ASSERT_EQ(a[1], b[1]);
-    ASSERT_EQ(a[2], b[2]);
-  }
+  obuffer_test::ExpectPointsAtSamples(ob, pd, 97);
   back->SetOutputPointsPrecision(vtkAlgorithm::SINGLE_PRECISION);
   back->GenerateVerticesOff();
   back->PassOBufferArraysOn();

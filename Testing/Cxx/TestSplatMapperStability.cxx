@@ -613,24 +613,37 @@ struct StepView
 
 /// The step drawn with opacity 0.8 on scalars [lo, hi] only, seen from the side of the
 /// first brick; the gradient array used or not, and transparent bricks skipped or not.
-StepView DrawStep(vtkOBuffer* ob, double lo, double hi, bool gradient, bool skip)
+/// Opacity 0.8 on scalars [lo, hi] only.
+void Band(vtkPiecewiseFunction* f, double lo, double hi)
 {
-  Scene scene(ob);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(0.0, 0.0);
-  opacity->AddPoint(lo - 0.01, 0.0);
-  opacity->AddPoint(lo, 0.8);
-  opacity->AddPoint(hi, 0.8);
-  opacity->AddPoint(hi + 0.01, 0.0);
-  opacity->AddPoint(100.0, 0.0);
-  scene.Property->SetScalarOpacity(opacity);
-  scene.Mapper->SetGradientMagnitudeArrayName(gradient ? "GradientMagnitude" : nullptr);
-  scene.Mapper->SetSkipTransparentBricks(skip);
+  f->RemoveAllPoints();
+  f->AddPoint(-100.0, 0.0);
+  f->AddPoint(lo - 0.01, 0.0);
+  f->AddPoint(lo, 0.8);
+  f->AddPoint(hi, 0.8);
+  f->AddPoint(hi + 0.01, 0.0);
+  f->AddPoint(200.0, 0.0);
+}
+
+/// The step seen from the side of its first brick.
+void LookAtStep(Scene& scene)
+{
   vtkCamera* c = scene.Renderer->GetActiveCamera();
   c->SetFocalPoint(16, 8, 8);
   c->SetPosition(-40, 8, 8);
   c->SetViewUp(0, 0, 1);
   scene.Renderer->ResetCameraClippingRange();
+}
+
+StepView DrawStep(vtkOBuffer* ob, double lo, double hi, bool gradient, bool skip)
+{
+  Scene scene(ob);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  Band(opacity, lo, hi);
+  scene.Property->SetScalarOpacity(opacity);
+  scene.Mapper->SetGradientMagnitudeArrayName(gradient ? "GradientMagnitude" : nullptr);
+  scene.Mapper->SetSkipTransparentBricks(skip);
+  LookAtStep(scene);
   StepView view;
   view.Image = scene.Render();
   view.BricksTransparent = scene.Mapper->GetLastBricksTransparent();
@@ -672,39 +685,23 @@ TEST(SplatMapperStability, TransparentBricksAreFoundFromTheirRanges)
 TEST(SplatMapperStability, EditsAndSkippingSwitchesClassifyAsAFreshMapper)
 {
   vtkSmartPointer<vtkOBuffer> ob = Step();
-  auto band = [](vtkPiecewiseFunction* f, double lo, double hi) {
-    f->RemoveAllPoints();
-    f->AddPoint(-100.0, 0.0);
-    f->AddPoint(lo - 0.01, 0.0);
-    f->AddPoint(lo, 0.8);
-    f->AddPoint(hi, 0.8);
-    f->AddPoint(hi + 0.01, 0.0);
-    f->AddPoint(200.0, 0.0);
-  };
-  auto look = [](Scene& scene) {
-    vtkCamera* c = scene.Renderer->GetActiveCamera();
-    c->SetFocalPoint(16, 8, 8);
-    c->SetPosition(-40, 8, 8);
-    c->SetViewUp(0, 0, 1);
-    scene.Renderer->ResetCameraClippingRange();
-  };
   Scene edited(ob);
-  look(edited);
+  LookAtStep(edited);
   vtkNew<vtkPiecewiseFunction> opacity;
-  band(opacity, 90.0, 100.0); // the brick of scalar 100 only
+  Band(opacity, 90.0, 100.0); // the brick of scalar 100 only
   edited.Property->SetScalarOpacity(opacity);
   const std::vector<float> first = edited.Render();
   EXPECT_EQ(edited.Mapper->GetLastBricksTransparent(), 1);
-  band(opacity, 10.0, 20.0); // the other brick only (through its gradient)
+  Band(opacity, 10.0, 20.0); // the other brick only (through its gradient)
   const std::vector<float> second = edited.Render();
   EXPECT_EQ(edited.Mapper->GetLastBricksTransparent(), 1);
   edited.Mapper->SkipTransparentBricksOff();
   const std::vector<float> walked = edited.Render();
 
   Scene fresh(ob);
-  look(fresh);
+  LookAtStep(fresh);
   vtkNew<vtkPiecewiseFunction> direct;
-  band(direct, 10.0, 20.0);
+  Band(direct, 10.0, 20.0);
   fresh.Property->SetScalarOpacity(direct);
   const std::vector<float> expected = fresh.Render();
   EXPECT_GT(Coverage(first), 0.05);
