@@ -511,13 +511,35 @@ struct Quadric
    */
   int Minimize(const Vec3& about, double relativeTolerance, Vec3& x) const
   {
-    double values[3];
-    Vec3 vectors[3];
-    SymmetricEigen3(A, values, vectors);
     const Vec3 ax(A[0] * about[0] + A[1] * about[1] + A[2] * about[2],
       A[3] * about[0] + A[4] * about[1] + A[5] * about[2],
       A[6] * about[0] + A[7] * about[1] + A[8] * about[2]);
     const Vec3 residual = B - ax;
+    // Surely of full rank when det / (c2 trace) exceeds the tolerance (c2: the sum of the
+    // principal 2x2 minors), as that is at most lambda_min / lambda_max (det / c2 <= lambda_min,
+    // trace >= lambda_max): then the inverse by cofactors, without the eigenvectors. Only where
+    // det is far above its rounding error (about 1e-16 trace^3: a rank-deficient A has a det and
+    // a c2 of rounding noise, whose ratio means nothing).
+    const double c00 = A[4] * A[8] - A[5] * A[7];
+    const double c11 = A[0] * A[8] - A[2] * A[6];
+    const double c22 = A[0] * A[4] - A[1] * A[3];
+    const double c01 = A[2] * A[7] - A[1] * A[8];
+    const double c02 = A[1] * A[5] - A[2] * A[4];
+    const double c12 = A[2] * A[3] - A[0] * A[5];
+    const double det = A[0] * c00 + A[1] * c01 + A[2] * c02;
+    const double c2 = c00 + c11 + c22;
+    const double trace = A[0] + A[4] + A[8];
+    if (det > 1e-11 * trace * trace * trace && det > relativeTolerance * c2 * trace)
+    {
+      const Vec3 step(c00 * residual[0] + c01 * residual[1] + c02 * residual[2],
+        c01 * residual[0] + c11 * residual[1] + c12 * residual[2],
+        c02 * residual[0] + c12 * residual[1] + c22 * residual[2]);
+      x = about + step * (1.0 / det);
+      return 3;
+    }
+    double values[3];
+    Vec3 vectors[3];
+    SymmetricEigen3(A, values, vectors);
     x = about;
     int rank = 0;
     for (int k = 0; k < 3; ++k)

@@ -27,6 +27,9 @@ struct Incidence
   std::uint64_t Key;
   std::uint32_t Triangle;
   float Area;
+  /// Bit k: the triangle's corner k belongs to the cell (so the cells' pass does not look up
+  /// the corners' cells, three random reads a piece).
+  std::uint8_t Corners;
   /// Relative to the cell's grid point, in steps of 1/CentroidScale grid units (1.5e-5: the
   /// centroid only starts the search for the nearest point on the surface, or fixes the
   /// position along a crease or flat patch, where such a shift keeps the sample on it).
@@ -49,12 +52,19 @@ constexpr double PoissonStart = 0.5;
 constexpr double PoissonShrink = 0.7;
 constexpr double PoissonSmallest = 0.05;
 
+/// A triangle's plane n.x = d, read together wherever a cell reads one (32 bytes: one cache
+/// line holds two, so a cell's random reads of its triangles' planes cost one miss each).
+struct Plane
+{
+  Vec3 Normal; // unit (zero when degenerate)
+  double Offset;
+};
+
 struct Mesh
 {
   BulkVector<Vec3> P;                  // grid coordinates
   const std::int64_t* T = nullptr;     // triangles
-  BulkVector<Vec3> Normal;             // unit normal per triangle (zero when degenerate)
-  BulkVector<double> Offset;           // plane offset n.x per triangle
+  BulkVector<Plane> Planes;            // per triangle
   BulkVector<double> Area;             // full area per triangle
   BulkVector<std::uint64_t> VertexKey; // sort key of each point's cell (InvalidKey outside)
   const Grid* G = nullptr;
@@ -81,6 +91,7 @@ struct Piece
   std::int64_t Triangle;
   double Area;
   Vec3 Centroid; // of the clipped polygon
+  std::uint8_t Corners; // a base cell's piece: its Incidence::Corners
   // The polygon of a base cell's piece is clipped on first use (Sampler::PolygonOf); a
   // subcell's piece is made from its polygon.
   mutable Polygon Poly;
@@ -132,6 +143,7 @@ public:
       Piece& piece = pieces[static_cast<size_t>(it - begin)];
       piece.Triangle = static_cast<std::int64_t>(it->Triangle);
       piece.Area = it->Area;
+      piece.Corners = it->Corners;
       for (int a = 0; a < 3; ++a)
       {
         piece.Centroid[a] = static_cast<double>(ijk[a]) + it->Centroid[a] * (1.0 / CentroidScale);
@@ -168,13 +180,14 @@ public:
     {
       largest = pieces[i].Area > pieces[largest].Area ? i : largest;
     }
-    const Vec3 reference = this->M.Normal[pieces[largest].Triangle];
+    const Vec3 reference = this->M.Planes[pieces[largest].Triangle].Normal;
     double sheetArea[2] = { 0.0, 0.0 };
     scratch.Sheet[0].clear();
     scratch.Sheet[1].clear();
     for (size_t i = 0; i < count; ++i)
     {
-      const int s = Dot(this->M.Normal[pieces[i].Triangle], reference) < SheetCosine ? 1 : 0;
+      const int s =
+        Dot(this->M.Planes[pieces[i].Triangle].Normal, reference) < SheetCosine ? 1 : 0;
       scratch.Sheet[s].push_back(&pieces[i]);
       sheetArea[s] += pieces[i].Area;
     }
@@ -200,7 +213,6 @@ public:
   void ProcessPatch(const std::int64_t ijk[3], const Box& box, int level,
     const std::vector<const Piece*>& pieces, BlockOutput& out) const
   {
-    const std::uint64_t cellKey = this->G.SortKey(ijk);
     const double size = box.Hi[0] - box.Lo[0];
     double area = 0.0;
     Vec3 centroid = Vec3::Zero(), normalSum = Vec3::Zero(), vertexSum = Vec3::Zero();
@@ -208,15 +220,16 @@ public:
     int vertexCount = 0;
     for (const Piece* p : pieces)
     {
-      const Vec3& n = this->M.Normal[p->Triangle];
+      const Plane& plane = this->M.Planes[p->Triangle];
+      const Vec3& n = plane.Normal;
       area += p->Area;
       centroid += p->Centroid * p->Area;
       normalSum += n * p->Area;
       bool hasVertex = false;
-      for (int k = 0; k < 3; ++k)
+      for (int k = 0; k < 3 && (level > 0 || p->Corners != 0); ++k)
       {
         const std::int64_t id = this->M.T[3 * p->Triangle + k];
-        const bool inside = level == 0 ? this->M.VertexKey[static_cast<size_t>(id)] == cellKey
+        const bool inside = level == 0 ? ((p->Corners >> k) & 1) != 0
                                        : box.Contains(this->M.P[static_cast<size_t>(id)]);
         if (inside)
         {
@@ -227,17 +240,17 @@ public:
       }
       if (hasVertex)
       {
-        lindstrom.AddPlane(n, this->M.Offset[p->Triangle], this->M.Area[p->Triangle]);
+        lindstrom.AddPlane(n, plane.Offset, this->M.Area[p->Triangle]);
       }
     }
     centroid = centroid * (1.0 / area);
     const double normalLength = Norm(normalSum);
     const Vec3 normal = normalLength > 0 ? normalSum * (1.0 / normalLength)
-                                         : this->M.Normal[pieces.front()->Triangle];
+                                         : this->M.Planes[pieces.front()->Triangle].Normal;
     double minCosine = 1.0;
     for (const Piece* p : pieces)
     {
-      minCosine = std::min(minCosine, Dot(this->M.Normal[p->Triangle], normal));
+      minCosine = std::min(minCosine, Dot(this->M.Planes[p->Triangle].Normal, normal));
     }
     const bool refine = this->O.Mode != 0 && level < this->O.MaximumLevel;
     // Brodsky-Watson: the normal variation alone shows the patch cannot be one flat splat.
@@ -268,7 +281,8 @@ public:
       Quadric local;
       for (const Piece* p : pieces)
       {
-        local.AddPlane(this->M.Normal[p->Triangle], this->M.Offset[p->Triangle], p->Area);
+        const Plane& plane = this->M.Planes[p->Triangle];
+        local.AddPlane(plane.Normal, plane.Offset, p->Area);
       }
       local.Minimize(centroid, QuadricRankTolerance, x);
       if (level == 0)
@@ -315,8 +329,9 @@ public:
     {
       // The triangle's plane is no farther than the triangle: a cheap bound that skips a
       // piece once a nearer one is found (the result is the same).
-      const double plane = Dot(this->M.Normal[p->Triangle], x) - this->M.Offset[p->Triangle];
-      if (!(plane * plane < bestD2))
+      const Plane& plane = this->M.Planes[p->Triangle];
+      const double distance = Dot(plane.Normal, x) - plane.Offset;
+      if (!(distance * distance < bestD2))
       {
         continue;
       }
@@ -351,7 +366,7 @@ public:
     double bary[3];
     Barycentric(onSurface, this->M.Corner(triangle, 0), this->M.Corner(triangle, 1),
       this->M.Corner(triangle, 2), bary);
-    const Vec3& plane = this->M.Normal[triangle];
+    const Vec3& plane = this->M.Planes[triangle].Normal;
     // Adaptive O-buffers keep BitsPerAxis bits inside the sample's subcell.
     const int bits =
       this->O.Mode == 2 ? SampleBits(this->G.BitsPerAxis, level) : this->G.BitsPerAxis;
@@ -471,10 +486,11 @@ public:
       {
         Piece q;
         q.Triangle = p->Triangle;
+        q.Corners = 0; // a subcell's corners are found by its box
         q.Clipped = true;
         ClipPolygon(sub, this->PolygonOf(*p, box), q.Poly);
         Vec3 centroidArea;
-        PolygonMoments(q.Poly, this->M.Normal[p->Triangle], centroidArea, q.Area);
+        PolygonMoments(q.Poly, this->M.Planes[p->Triangle].Normal, centroidArea, q.Area);
         if (q.Area > 1e-14)
         {
           q.Centroid = centroidArea * (1.0 / q.Area);
@@ -521,9 +537,10 @@ public:
     CellPieces(ijk, begin, end, scratch.Pieces);
     std::vector<const Piece*>& sheet = scratch.Sheet[0];
     sheet.clear();
+    const Vec3& facing = this->M.Planes[sample.Triangle].Normal;
     for (const Piece& p : scratch.Pieces)
     {
-      if (Dot(this->M.Normal[p.Triangle], this->M.Normal[sample.Triangle]) >= SheetCosine)
+      if (Dot(this->M.Planes[p.Triangle].Normal, facing) >= SheetCosine)
       {
         sheet.push_back(&p);
       }
@@ -602,6 +619,7 @@ public:
     for (int k = 0; k < 3; ++k)
     {
       triangle.Push(this->M.Corner(t, k));
+      this->CornerKey[k] = this->M.VertexKey[static_cast<size_t>(this->M.T[3 * t + k])];
     }
     this->Slabs(triangle, 0);
   }
@@ -679,7 +697,7 @@ private:
     }
     Vec3 centroidArea;
     double area;
-    PolygonMoments(poly, this->M.Normal[this->T], centroidArea, area);
+    PolygonMoments(poly, this->M.Planes[this->T].Normal, centroidArea, area);
     if (!(area > 1e-14))
     {
       return; // the triangle only touches the cell
@@ -688,6 +706,11 @@ private:
     incidence.Key = this->G.SortKey(this->IJK);
     incidence.Triangle = static_cast<std::uint32_t>(this->T);
     incidence.Area = static_cast<float>(area);
+    incidence.Corners = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+      incidence.Corners |= static_cast<std::uint8_t>(this->CornerKey[k] == incidence.Key) << k;
+    }
     for (int a = 0; a < 3; ++a)
     {
       const double c = centroidArea[a] / area - static_cast<double>(this->IJK[a]);
@@ -701,6 +724,7 @@ private:
   const Grid& G;
   BulkVector<Incidence>& Out;
   std::int64_t T = 0;
+  std::uint64_t CornerKey[3] = { 0, 0, 0 };
   std::int64_t IJK[3] = { 0, 0, 0 };
 };
 
@@ -762,8 +786,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
         g.Locate(x, ijk, offset) ? g.SortKey(ijk) : InvalidKey;
     }
   });
-  mesh.Normal.resize(static_cast<size_t>(nt));
-  mesh.Offset.resize(static_cast<size_t>(nt));
+  mesh.Planes.resize(static_cast<size_t>(nt));
   mesh.Area.resize(static_cast<size_t>(nt));
   vtkSMPTools::For(0, nt, [&](std::int64_t begin, std::int64_t end) {
     for (std::int64_t t = begin; t < end; ++t)
@@ -772,8 +795,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       const Vec3 cr = Cross(b - a, c - a);
       const double len = Norm(cr);
       const Vec3 n = len > 0 ? cr * (1.0 / len) : Vec3::Zero();
-      mesh.Normal[static_cast<size_t>(t)] = n;
-      mesh.Offset[static_cast<size_t>(t)] = Dot(n, a);
+      mesh.Planes[static_cast<size_t>(t)] = { n, Dot(n, a) };
       mesh.Area[static_cast<size_t>(t)] = 0.5 * len;
     }
   });
