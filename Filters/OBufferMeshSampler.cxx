@@ -322,16 +322,33 @@ public:
     {
       x[a] = std::max(box.Lo[a], std::min(box.Hi[a], x[a]));
     }
-    double bestD2 = std::numeric_limits<double>::max();
-    Vec3 best = x;
-    std::int64_t bestTriangle = pieces.front()->Triangle;
-    for (const Piece* p : pieces)
-    {
-      // The triangle's plane is no farther than the triangle: a cheap bound that skips a
-      // piece once a nearer one is found (the result is the same).
+    // A triangle's plane is no farther than the triangle, which bounds what a piece can offer:
+    // the piece of the nearest plane first (its triangle mostly holds the nearest point), and
+    // then only the pieces whose plane is nearer than the point found, by more than 1e-10 cells
+    // (coplanar pieces differ by rounding alone, and were all searched).
+    auto planeDistance2 = [&](const Piece* p) {
       const Plane& plane = this->M.Planes[p->Triangle];
       const double distance = Dot(plane.Normal, x) - plane.Offset;
-      if (!(distance * distance < bestD2))
+      return distance * distance;
+    };
+    size_t first = 0;
+    double firstD2 = std::numeric_limits<double>::max();
+    for (size_t i = 0; i < pieces.size(); ++i)
+    {
+      const double d2 = planeDistance2(pieces[i]);
+      if (d2 < firstD2)
+      {
+        firstD2 = d2;
+        first = i;
+      }
+    }
+    double bestD2 = std::numeric_limits<double>::max();
+    Vec3 best = x;
+    std::int64_t bestTriangle = pieces[first]->Triangle;
+    for (size_t k = 0; k < pieces.size(); ++k)
+    {
+      const Piece* p = pieces[k == 0 ? first : (k <= first ? k - 1 : k)];
+      if (k > 0 && !(planeDistance2(p) + 1e-20 < bestD2))
       {
         continue;
       }
@@ -1002,8 +1019,11 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
     [&](std::int64_t begin, std::int64_t end) {
       std::vector<Vec3> neighbours;
       Sampler::Scratch scratch;
-      std::vector<std::int64_t> brickSample(static_cast<size_t>(LocalIndexMask + 1));
+      std::vector<std::int64_t> brickSample(static_cast<size_t>(LocalIndexMask + 1), -1);
       std::uint64_t tableBrick = std::numeric_limits<std::uint64_t>::max();
+      // The table's cells (a range of cellKeys), to clear just their entries on leaving it: a
+      // surface fills a small part of its bricks, and clearing all 4096 entries cost more.
+      auto tableFirst = cellKeys.begin(), tableEnd = cellKeys.begin();
       for (std::int64_t i = begin; i < end; ++i)
       {
         const std::int64_t c = deferredCell[static_cast<size_t>(i)];
@@ -1014,13 +1034,16 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
         const std::uint64_t brick = cellKeys[static_cast<size_t>(c)] >> LocalIndexBits;
         if (brick != tableBrick)
         {
-          std::fill(brickSample.begin(), brickSample.end(), std::int64_t(-1));
-          const auto first =
-            std::lower_bound(cellKeys.begin(), cellKeys.end(), brick << LocalIndexBits);
-          for (auto it = first; it != cellKeys.end() && (*it >> LocalIndexBits) == brick; ++it)
+          for (auto it = tableFirst; it != tableEnd; ++it)
           {
-            brickSample[static_cast<size_t>(*it & LocalIndexMask)] =
-              placedSample(it - cellKeys.begin());
+            brickSample[static_cast<size_t>(*it & LocalIndexMask)] = -1;
+          }
+          tableFirst = std::lower_bound(cellKeys.begin(), cellKeys.end(), brick << LocalIndexBits);
+          for (tableEnd = tableFirst;
+               tableEnd != cellKeys.end() && (*tableEnd >> LocalIndexBits) == brick; ++tableEnd)
+          {
+            brickSample[static_cast<size_t>(*tableEnd & LocalIndexMask)] =
+              placedSample(tableEnd - cellKeys.begin());
           }
           tableBrick = brick;
         }
