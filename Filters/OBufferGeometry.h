@@ -469,6 +469,25 @@ inline void SymmetricEigen3(const double m[9], double values[3], Vec3 vectors[3]
   }
 }
 
+/// The cofactors of a symmetric 3x3 matrix (00, 01, 02, 11, 12, 22), and its determinant.
+inline double SymmetricCofactors(const double m[9], double c[6])
+{
+  c[0] = m[4] * m[8] - m[5] * m[7];
+  c[1] = m[2] * m[7] - m[1] * m[8];
+  c[2] = m[1] * m[5] - m[2] * m[4];
+  c[3] = m[0] * m[8] - m[2] * m[6];
+  c[4] = m[2] * m[3] - m[0] * m[5];
+  c[5] = m[0] * m[4] - m[1] * m[3];
+  return m[0] * c[0] + m[1] * c[1] + m[2] * c[2];
+}
+
+/// The adjugate of a symmetric matrix (its cofactors, as SymmetricCofactors gives them) times b.
+inline Vec3 CofactorProduct(const double c[6], const Vec3& b)
+{
+  return { c[0] * b[0] + c[1] * b[1] + c[2] * b[2], c[1] * b[0] + c[3] * b[1] + c[4] * b[2],
+    c[2] * b[0] + c[4] * b[1] + c[5] * b[2] };
+}
+
 /**
  * A quadric error function E(x) = x^T A x - 2 b^T x + c (Garland-Heckbert), accumulated from
  * planes n.x = d with weights.
@@ -515,27 +534,69 @@ struct Quadric
       A[3] * about[0] + A[4] * about[1] + A[5] * about[2],
       A[6] * about[0] + A[7] * about[1] + A[8] * about[2]);
     const Vec3 residual = B - ax;
-    // Surely of full rank when det / (c2 trace) exceeds the tolerance (c2: the sum of the
-    // principal 2x2 minors), as that is at most lambda_min / lambda_max (det / c2 <= lambda_min,
-    // trace >= lambda_max): then the inverse by cofactors, without the eigenvectors. Only where
-    // det is far above its rounding error (about 1e-16 trace^3: a rank-deficient A has a det and
-    // a c2 of rounding noise, whose ratio means nothing).
-    const double c00 = A[4] * A[8] - A[5] * A[7];
-    const double c11 = A[0] * A[8] - A[2] * A[6];
-    const double c22 = A[0] * A[4] - A[1] * A[3];
-    const double c01 = A[2] * A[7] - A[1] * A[8];
-    const double c02 = A[1] * A[5] - A[2] * A[4];
-    const double c12 = A[2] * A[3] - A[0] * A[5];
-    const double det = A[0] * c00 + A[1] * c01 + A[2] * c02;
-    const double c2 = c00 + c11 + c22;
+    // Where the invariants of A (trace, c2: the sum of its principal 2x2 minors, det) bound its
+    // eigenvalue ratios well inside one rank, that rank is solved without the eigenvectors
+    // (an eigen-decomposition took most of a cell's time). With lambda_1 >= lambda_2 >=
+    // lambda_3 >= 0: trace / 3 <= lambda_1 <= trace, c2 / 3 <= lambda_1 lambda_2 <= c2, and
+    // det = lambda_1 lambda_2 lambda_3, whose rounding error is about 1e-16 trace^3.
+    double cofactors[6];
+    const double det = SymmetricCofactors(A, cofactors);
+    const double c2 = cofactors[0] + cofactors[3] + cofactors[5];
     const double trace = A[0] + A[4] + A[8];
-    if (det > 1e-11 * trace * trace * trace && det > relativeTolerance * c2 * trace)
+    const double trace2 = trace * trace;
+    // Full rank: lambda_3 / lambda_1 >= det / (c2 trace), with det far above its rounding.
+    if (det > 1e-11 * trace * trace2 && det > relativeTolerance * c2 * trace)
     {
-      const Vec3 step(c00 * residual[0] + c01 * residual[1] + c02 * residual[2],
-        c01 * residual[0] + c11 * residual[1] + c12 * residual[2],
-        c02 * residual[0] + c12 * residual[1] + c22 * residual[2]);
-      x = about + step * (1.0 / det);
+      x = about + CofactorProduct(cofactors, residual) * (1.0 / det);
       return 3;
+    }
+    if (trace > 0 && c2 > 1e-9 * trace2)
+    {
+      // Rank two: lambda_3 / lambda_1 <= 9 det / (c2 trace) =: u3 and lambda_2 / lambda_1 >=
+      // c2 / trace^2 - 2 u3. The null direction is the largest cross product of two rows (off
+      // it by about lambda_3 / lambda_2, required below 1e-6), and A + trace v v^T is
+      // invertible, equal to A on the plane normal to v, where the residual lies.
+      const double u3 = 9.0 * std::max(det, 0.0) / (c2 * trace);
+      const double l2 = c2 / trace2 - 2.0 * u3;
+      if (u3 <= relativeTolerance && l2 > relativeTolerance && u3 <= 1e-6 * l2)
+      {
+        const Vec3 rows[3] = { Vec3(A[0], A[1], A[2]), Vec3(A[3], A[4], A[5]),
+          Vec3(A[6], A[7], A[8]) };
+        const Vec3 crosses[3] = { Cross(rows[0], rows[1]), Cross(rows[0], rows[2]),
+          Cross(rows[1], rows[2]) };
+        Vec3 v = crosses[0];
+        for (int k = 1; k < 3; ++k)
+        {
+          v = Dot(crosses[k], crosses[k]) > Dot(v, v) ? crosses[k] : v;
+        }
+        v = v * (1.0 / Norm(v));
+        double filled[9];
+        for (int i = 0; i < 9; ++i)
+        {
+          filled[i] = A[i] + trace * v[i / 3] * v[i % 3];
+        }
+        const Vec3 inPlane = residual - v * Dot(v, residual);
+        const double filledDet = SymmetricCofactors(filled, cofactors);
+        Vec3 step = CofactorProduct(cofactors, inPlane) * (1.0 / filledDet);
+        x = about + (step - v * Dot(v, step));
+        return 2;
+      }
+    }
+    if (trace > 0 && 9.0 * std::max(c2, 0.0) <= relativeTolerance * trace2)
+    {
+      // Rank one: lambda_2 / lambda_1 <= 9 c2 / trace^2. The row of the largest diagonal is
+      // along the eigenvector within that ratio, one power step squares it; the eigenvalue is
+      // the Rayleigh quotient.
+      const Vec3 rows[3] = { Vec3(A[0], A[1], A[2]), Vec3(A[3], A[4], A[5]),
+        Vec3(A[6], A[7], A[8]) };
+      auto times = [&](const Vec3& v) {
+        return Vec3(Dot(rows[0], v), Dot(rows[1], v), Dot(rows[2], v));
+      };
+      const Vec3& row = rows[A[0] >= A[4] && A[0] >= A[8] ? 0 : (A[4] >= A[8] ? 1 : 2)];
+      Vec3 n = times(row);
+      n = n * (1.0 / Norm(n));
+      x = about + n * (Dot(n, residual) / Dot(n, times(n)));
+      return 1;
     }
     double values[3];
     Vec3 vectors[3];

@@ -728,9 +728,10 @@ private:
     {
       incidence.Corners |= static_cast<std::uint8_t>(this->CornerKey[k] == incidence.Key) << k;
     }
+    const double inverseArea = 1.0 / area;
     for (int a = 0; a < 3; ++a)
     {
-      const double c = centroidArea[a] / area - static_cast<double>(this->IJK[a]);
+      const double c = centroidArea[a] * inverseArea - static_cast<double>(this->IJK[a]);
       const double steps = std::max(-0.5, std::min(0.5, c)) * CentroidScale;
       incidence.Centroid[a] = static_cast<std::int16_t>(steps + (steps >= 0 ? 0.5 : -0.5));
     }

@@ -247,6 +247,78 @@ TEST(OBufferGeometry, QuadricMinimizers)
   EXPECT_LE(Norm(x - p), 1e-6);
 }
 
+// Minimize solves a quadric whose invariants bound its eigenvalue ratios well inside a rank
+// without an eigen-decomposition. Against the pseudo-inverse by vtkMath::Jacobi, on the
+// quadrics the mesh sampler makes: up to 6 planes whose normals spread by 1e-8..0.3 rad about
+// one or two directions (flat patches, creases, vertices), skipping the rare ones with an
+// eigenvalue ratio within 10x of the tolerance (where the rank is a matter of rounding).
+TEST(OBufferGeometry, QuadricMinimizerMatchesThePseudoInverse)
+{
+  Random random(11);
+  int ranks[4] = { 0, 0, 0, 0 };
+  for (int done = 0; done < 3000;)
+  {
+    const Vec3 base[2] = { random.Unit(), random.Unit() };
+    const int directions = random.Uniform(0, 1) < 0.5 ? 1 : 2;
+    const double spread = std::pow(10.0, random.Uniform(-8, -0.5));
+    const int planes = 1 + static_cast<int>(random.Uniform(0, 6));
+    const Vec3 p = random.Point(-10, 10), about = p + random.Point(-1, 1);
+    Quadric q;
+    for (int k = 0; k < planes; ++k)
+    {
+      Vec3 n = base[k % directions] + random.Unit() * spread;
+      n = n * (1.0 / Norm(n));
+      q.AddPlane(n, Dot(n, p) + random.Uniform(-1e-3, 1e-3), random.Uniform(0.1, 2));
+    }
+    double a[3][3], values[3], vectors[3][3];
+    double* rows[3] = { a[0], a[1], a[2] };
+    double* vectorRows[3] = { vectors[0], vectors[1], vectors[2] };
+    for (int i = 0; i < 9; ++i)
+    {
+      a[i / 3][i % 3] = q.A[i];
+    }
+    vtkMath::Jacobi(rows, values, vectorRows); // descending; eigenvectors in columns
+    const double tolerance = 1e-6;
+    bool ambiguous = false;
+    int rank = 0;
+    Vec3 expected = about;
+    const Vec3 residual = q.B -
+      Vec3(Dot(Vec3(q.A[0], q.A[1], q.A[2]), about), Dot(Vec3(q.A[3], q.A[4], q.A[5]), about),
+        Dot(Vec3(q.A[6], q.A[7], q.A[8]), about));
+    for (int k = 0; k < 3; ++k)
+    {
+      const double ratio = values[k] / values[0];
+      ambiguous = ambiguous || (ratio > 0.1 * tolerance && ratio < 10 * tolerance);
+      if (ratio > tolerance)
+      {
+        const Vec3 v(vectors[0][k], vectors[1][k], vectors[2][k]);
+        expected += v * (Dot(v, residual) / values[k]);
+        ++rank;
+      }
+    }
+    if (ambiguous)
+    {
+      continue;
+    }
+    ++done;
+    Vec3 x;
+    ASSERT_EQ(q.Minimize(about, tolerance, x), rank)
+      << planes << " planes about " << directions << " directions, spread " << spread;
+    // Tolerances, for coordinates up to 10 and steps up to about 2: at rank 3 both solutions
+    // lose about cond(A) (up to 1e6 here) times the rounding of |B| (2.3e-8 seen); at rank 2
+    // the null direction is off by up to lambda_3 / lambda_2, held below 1e-6 (4.2e-8 seen);
+    // at rank 1, after a power step, 1e-9.
+    const double allowed[4] = { 0.0, 1e-9, 1e-7, 1e-7 };
+    EXPECT_LE(Norm(x - expected), allowed[rank])
+      << planes << " planes about " << directions << " directions, spread " << spread
+      << ", rank " << rank;
+    ++ranks[rank];
+  }
+  EXPECT_GT(ranks[1], 100);
+  EXPECT_GT(ranks[2], 100);
+  EXPECT_GT(ranks[3], 100);
+}
+
 // Two perpendicular planes of equal weight (a box edge, common in the mesh sampler): A has a
 // repeated eigenvalue. The minimizer must still be the crease point nearest to `about`, to
 // 1e-9 of the O(1) coordinates off the crease and along it (before the pair was solved in its
