@@ -323,9 +323,9 @@ public:
       x[a] = std::max(box.Lo[a], std::min(box.Hi[a], x[a]));
     }
     // A triangle's plane is no farther than the triangle, which bounds what a piece can offer:
-    // the piece of the nearest plane first (its triangle mostly holds the nearest point), and
-    // then only the pieces whose plane is nearer than the point found, by more than 1e-10 cells
-    // (coplanar pieces differ by rounding alone, and were all searched).
+    // the piece of the nearest plane first (its triangle mostly holds the nearest point), then
+    // only the pieces whose plane is nearer than the point found by more than about 1e-10
+    // cells (coplanar pieces, whose plane distances differ by rounding alone, offer nothing).
     auto planeDistance2 = [&](const Piece* p) {
       const Plane& plane = this->M.Planes[p->Triangle];
       const double distance = Dot(plane.Normal, x) - plane.Offset;
