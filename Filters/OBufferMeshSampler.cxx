@@ -974,23 +974,12 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   AssignInParallel(isDeferred, samples.size(), char(0));
   BulkVector<std::int64_t> deferredCell; // cell of each deferred sample, by sample index
   AssignInParallel(deferredCell, samples.size(), std::int64_t(-1));
-  // The samples' positions, a quarter of their records' bytes, for the Poisson pass's reads of
-  // neighbours.
-  BulkVector<Vec3> positions(samples.size());
   vtkSMPTools::For(0, blocks, 1, [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b)
     {
       BlockOutput& out = blockOutput[static_cast<size_t>(b)];
       const std::int64_t base = blockStart[static_cast<size_t>(b)];
       std::copy(out.Samples.begin(), out.Samples.end(), samples.begin() + base);
-      for (size_t k = 0; k < out.Samples.size(); ++k)
-      {
-        const MeshSample& s = out.Samples[k];
-        positions[static_cast<size_t>(base) + k] =
-          Vec3(static_cast<double>(s.GridPoint[0]) + s.Offset[0],
-            static_cast<double>(s.GridPoint[1]) + s.Offset[1],
-            static_cast<double>(s.GridPoint[2]) + s.Offset[2]);
-      }
       for (std::int64_t local : out.Deferred)
       {
         isDeferred[static_cast<size_t>(base + local)] = 1;
@@ -1095,7 +1084,10 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
                 : placedSample(findCell(g.SortKey(p)));
               if (j >= 0)
               {
-                neighbours.push_back(positions[static_cast<size_t>(j)]);
+                const MeshSample& s = samples[static_cast<size_t>(j)];
+                neighbours.emplace_back(static_cast<double>(s.GridPoint[0]) + s.Offset[0],
+                  static_cast<double>(s.GridPoint[1]) + s.Offset[1],
+                  static_cast<double>(s.GridPoint[2]) + s.Offset[2]);
               }
             }
           }
