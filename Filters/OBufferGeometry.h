@@ -536,7 +536,7 @@ struct Quadric
     const Vec3 residual = B - ax;
     // Where the invariants of A (trace, c2: the sum of its principal 2x2 minors, det) bound its
     // eigenvalue ratios well inside one rank, that rank is solved without the eigenvectors
-    // (an eigen-decomposition took most of a cell's time). With lambda_1 >= lambda_2 >=
+    // (whose trigonometry took 4 % of a mesh conversion). With lambda_1 >= lambda_2 >=
     // lambda_3 >= 0: trace / 3 <= lambda_1 <= trace, c2 / 3 <= lambda_1 lambda_2 <= c2, and
     // det = lambda_1 lambda_2 lambda_3, whose rounding error is about 1e-16 trace^3.
     double cofactors[6];
@@ -544,6 +544,8 @@ struct Quadric
     const double c2 = cofactors[0] + cofactors[3] + cofactors[5];
     const double trace = A[0] + A[4] + A[8];
     const double trace2 = trace * trace;
+    const Vec3 rows[3] = { Vec3(A[0], A[1], A[2]), Vec3(A[3], A[4], A[5]),
+      Vec3(A[6], A[7], A[8]) };
     // Full rank: lambda_3 / lambda_1 >= det / (c2 trace), with det far above its rounding.
     if (det > 1e-11 * trace * trace2 && det > relativeTolerance * c2 * trace)
     {
@@ -560,8 +562,6 @@ struct Quadric
       const double l2 = c2 / trace2 - 2.0 * u3;
       if (u3 <= relativeTolerance && l2 > relativeTolerance && u3 <= 1e-6 * l2)
       {
-        const Vec3 rows[3] = { Vec3(A[0], A[1], A[2]), Vec3(A[3], A[4], A[5]),
-          Vec3(A[6], A[7], A[8]) };
         const Vec3 crosses[3] = { Cross(rows[0], rows[1]), Cross(rows[0], rows[2]),
           Cross(rows[1], rows[2]) };
         Vec3 v = crosses[0];
@@ -587,8 +587,6 @@ struct Quadric
       // Rank one: lambda_2 / lambda_1 <= 9 c2 / trace^2. The row of the largest diagonal is
       // along the eigenvector within that ratio, one power step squares it; the eigenvalue is
       // the Rayleigh quotient.
-      const Vec3 rows[3] = { Vec3(A[0], A[1], A[2]), Vec3(A[3], A[4], A[5]),
-        Vec3(A[6], A[7], A[8]) };
       auto times = [&](const Vec3& v) {
         return Vec3(Dot(rows[0], v), Dot(rows[1], v), Dot(rows[2], v));
       };
