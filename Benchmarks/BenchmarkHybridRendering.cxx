@@ -27,7 +27,9 @@
  *  5 lut:          lookup-table warping on and off, on case 1 and case 4.
  *  6 skipping:     the whole CT converted (no voxel dropped), a transfer function whose opacity
  *                  is zero below the 90th percentile of the voxel values (90 % transparent);
- *                  transparent-brick skipping on and off.
+ *                  in turns: every skip of the mapper on (transparent bricks, the view
+ *                  frustum, early termination with the bricks behind opaque tiles), every skip
+ *                  off, and transparent-brick skipping or early termination alone off.
  *  7 transfer_function_edit: the whole CT (no voxel dropped, as a ParaView user converts it
  *                  before editing the transfer function), the functions of case 1; each view
  *                  rendered once right after an edit of the opacity function (a node's value
@@ -593,9 +595,28 @@ int main(int argc, char* argv[])
          << " % of the voxels transparent";
     c.Note = note.str();
     Ours ours(bounds, all, property, {});
-    auto skipping = ours.InTurns("skipping_on", "skipping_off",
-      [&](bool on) { ours.Mapper->SetSkipTransparentBricks(on); });
-    c.Methods = { skipping.first, skipping.second };
+    // Item 4's three skips (transparent bricks, the frustum, opaque pixels and the bricks
+    // behind them) all on, all off, and each of the two that act in this orbit off alone.
+    vtkOBufferVolumeMapper* mapper = ours.Mapper;
+    auto skips = [mapper](bool bricks, bool frustum, bool opaque) {
+      return [=]() {
+        mapper->SetSkipTransparentBricks(bricks);
+        mapper->SetCullOutsideFrustum(frustum);
+        mapper->SetEarlyTermination(opaque);
+      };
+    };
+    std::vector<Timing> t = OrbitInTurns(ours.View,
+      { State("skipping_on", skips(true, true, true)),
+        State("skipping_off", skips(false, false, false)),
+        State("transparent_bricks_off", skips(false, true, true)),
+        State("early_termination_off", skips(true, true, false)) },
+      mapper);
+    for (size_t k = 1; k < t.size(); ++k)
+    {
+      AddPairedRatio(t[k], t[0]);
+    }
+    skips(true, true, true)();
+    c.Methods = t;
     cases.push_back(c);
   }
 

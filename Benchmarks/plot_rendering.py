@@ -64,7 +64,8 @@ bars = []
 for case, names in (("surface", ("obuffer_splats", "obuffer_splats_full_resolution",
                                  "point_gaussian")),
                     ("lut", ("ct_lut_on", "ct_lut_off", "surface_lut_on", "surface_lut_off")),
-                    ("skipping", ("skipping_on", "skipping_off")),
+                    ("skipping", ("skipping_on", "skipping_off", "transparent_bricks_off",
+                                  "early_termination_off")),
                     ("transfer_function_edit", ("obuffer_splats", "obuffer_splats_edited",
                                                 "fixed_point", "fixed_point_edited"))):
     for n in names:
@@ -133,8 +134,14 @@ lines.append("| (5) LUT off / on, CT | %s | >= 1.25 |"
              % ratio(method("lut", "ct_lut_off"), method("lut", "ct_lut_on")))
 lines.append("| (5) LUT off / on, surface | %s | >= 1.25 |"
              % ratio(method("lut", "surface_lut_off"), method("lut", "surface_lut_on")))
-lines.append("| (6) skipping off / on | %s | >= 4 |"
+lines.append("| (6) skipping off / on (all three skips) | %s | >= 4 |"
              % ratio(method("skipping", "skipping_off"), method("skipping", "skipping_on")))
+lines.append("| (6) transparent-brick skipping alone off / on | %s | |"
+             % ratio(method("skipping", "transparent_bricks_off"),
+                     method("skipping", "skipping_on")))
+lines.append("| (6) early termination alone off / on | %s | |"
+             % ratio(method("skipping", "early_termination_off"),
+                     method("skipping", "skipping_on")))
 edited = "transfer_function_edit"
 lines.append("| (7) frame after a transfer-function edit / without, ours, whole CT | %s | |"
              % ratio(method(edited, "obuffer_splats_edited"), method(edited, "obuffer_splats")))
