@@ -66,6 +66,11 @@ inline std::size_t BulkBlockBytes(std::size_t bytes)
  * thread-safe. A request takes the smallest kept block that holds it and is at most twice its
  * size; at most Capacity() bytes are kept (1/16 of the physical memory, at most 2 GiB), beyond
  * which blocks are freed. Never destroyed, so that containers released at exit still find it.
+ *
+ * A block handed out for a smaller request is remembered with its own size and kept under it
+ * again (TrueSize): its owner frees it by the size it asked for, and a block kept under that
+ * smaller size would be out of reach of the requests of its real size, which then took fresh
+ * memory on every run (a 14 MiB block per M1 conversion, and 117 MiB in the second run).
  */
 class BulkBlockCache
 {
@@ -89,6 +94,14 @@ public:
       if (!huge || reinterpret_cast<std::uintptr_t>(it->second) % HugePageBytes == 0)
       {
         void* p = it->second;
+        if (it->first != bytes)
+        {
+          this->Larger[p] = it->first; // first: if this throws, the block is still kept
+        }
+        else
+        {
+          this->Larger.erase(p);
+        }
         this->Kept -= it->first;
         this->Blocks.erase(it);
         return p;
@@ -108,6 +121,29 @@ public:
     this->Blocks.emplace(bytes, p);
     this->Kept += bytes;
     return true;
+  }
+
+  /// The size of block p that its owner frees as `bytes` (a BulkBlockBytes size): larger when
+  /// Take handed it out for a smaller request (and forgotten then).
+  std::size_t TrueSize(void* p, std::size_t bytes)
+  {
+    const std::lock_guard<std::mutex> lock(this->Mutex);
+    const auto it = this->Larger.find(p);
+    if (it == this->Larger.end())
+    {
+      return bytes;
+    }
+    const std::size_t size = it->second;
+    this->Larger.erase(it);
+    return size;
+  }
+
+  /// A block fresh from the system at p: no size remembered for an earlier block there (one
+  /// released by free() instead of ReleaseBulk) applies to it.
+  void Fresh(void* p)
+  {
+    const std::lock_guard<std::mutex> lock(this->Mutex);
+    this->Larger.erase(p);
   }
 
   /// Remember the size of a block lent to an owner that frees it by its address alone.
@@ -156,6 +192,7 @@ private:
   std::mutex Mutex;
   std::multimap<std::size_t, void*> Blocks; // by size
   std::unordered_map<void*, std::size_t> Lent;
+  std::unordered_map<void*, std::size_t> Larger; // handed out for a smaller request
   std::size_t Kept = 0;
   std::size_t Limit = 0;
 };
@@ -184,12 +221,17 @@ inline void* AllocateBulk(std::size_t bytes)
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     madvise(p, rounded, MADV_HUGEPAGE); // advice only: failure leaves 4 KiB pages
 #endif
+    BulkBlockCache::Instance().Fresh(p);
     return p;
   }
   p = std::malloc(bytes >= CachedBytes ? rounded : (bytes > 0 ? bytes : 1));
   if (!p)
   {
     throw std::bad_alloc();
+  }
+  if (bytes >= CachedBytes)
+  {
+    BulkBlockCache::Instance().Fresh(p);
   }
   return p;
 }
@@ -198,9 +240,13 @@ inline void* AllocateBulk(std::size_t bytes)
 /// there is room.
 inline void ReleaseBulk(void* p, std::size_t bytes) noexcept
 {
-  if (p && bytes >= CachedBytes && BulkBlockCache::Instance().Keep(p, BulkBlockBytes(bytes)))
+  if (p && bytes >= CachedBytes)
   {
-    return;
+    BulkBlockCache& cache = BulkBlockCache::Instance();
+    if (cache.Keep(p, cache.TrueSize(p, BulkBlockBytes(bytes))))
+    {
+      return;
+    }
   }
   std::free(p);
 }

@@ -359,6 +359,21 @@ TEST(OBufferBulkAllocator, FreedLargeBlocksAreReusedWithinTheCacheBound)
     obuffer::BulkVector<double> small(n / 3);
     EXPECT_NE(small.data(), first);
   }
+  {
+    // A block handed out for a smaller request is kept under its own size again, where a
+    // request of that size finds it (kept under the smaller size, it would be out of its
+    // reach, and each such request would take fresh memory).
+    const std::size_t keptBefore = cache.KeptBytes();
+    {
+      obuffer::BulkVector<double> smaller(n * 2 / 3);
+      EXPECT_EQ(smaller.data(), first);
+    }
+    EXPECT_EQ(cache.KeptBytes(), keptBefore);
+  }
+  {
+    obuffer::BulkVector<double> again(n);
+    EXPECT_EQ(again.data(), first);
+  }
   // A block just under BulkBytes has 4 KiB pages, rounded up to BulkBytes: the same request
   // finds it again (it is not taken for a huge-page request, whose block must be aligned).
   for (std::size_t under : { std::size_t(16), std::size_t(1) })
