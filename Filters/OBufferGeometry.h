@@ -230,8 +230,13 @@ inline void SplitPolygon(const Polygon& in, int axis, double bound, Polygon& bel
     {
       const Vec3& q = in.V[j];
       const double t = (bound - p[axis]) / (q[axis] - p[axis]);
-      Vec3 x = p + (q - p) * t;
-      x[axis] = bound; // exact on the face
+      // Exact on the face. Chosen per component, not stored into x[axis] afterwards: copying
+      // x right after a store at a variable offset stalled on store forwarding.
+      Vec3 x;
+      for (int k = 0; k < 3; ++k)
+      {
+        x[k] = k == axis ? bound : p[k] + (q[k] - p[k]) * t;
+      }
       below.V[nb++] = x;
       above.V[na++] = x;
     }

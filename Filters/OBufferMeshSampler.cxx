@@ -638,13 +638,17 @@ public:
       triangle.Push(this->M.Corner(t, k));
       this->CornerKey[k] = this->M.VertexKey[static_cast<size_t>(this->M.T[3 * t + k])];
     }
-    this->Slabs(triangle, 0);
+    this->Slabs<0>(triangle);
   }
 
 private:
-  /// Cut `poly` into the slabs of `axis`, each piece on to the next axis or out as a cell's.
-  void Slabs(const Polygon& poly, int axis)
+  /// Cut `poly` into the slabs of `Axis`, each piece on to the next axis or out as a cell's.
+  /// The axis is a constant of each level, so that the polygons' coordinates are indexed by
+  /// constants.
+  template <int Axis>
+  void Slabs(const Polygon& poly)
   {
+    constexpr int axis = Axis;
     double mn = poly.V[0][axis], mx = mn;
     for (int v = 1; v < poly.N; ++v)
     {
@@ -667,7 +671,7 @@ private:
     const bool clamped = static_cast<double>(hi) + 0.5 <= mx;
     if (lo == hi && mn >= -0.5 && !clamped)
     {
-      this->Piece(poly, axis, lo); // within one slab: no cut
+      this->Piece<Axis>(poly, lo); // within one slab: no cut
       return;
     }
     Polygon below, buffers[2];
@@ -683,7 +687,7 @@ private:
     {
       if (i == hi && !clamped)
       {
-        this->Piece(*rest, axis, i);
+        this->Piece<Axis>(*rest, i);
         return;
       }
       const double bound = static_cast<double>(i) + 0.5;
@@ -697,21 +701,30 @@ private:
       }
       if (below.N >= 3)
       {
-        this->Piece(below, axis, i);
+        this->Piece<Axis>(below, i);
       }
       rest = &buffers[next];
       next = 1 - next;
     }
   }
 
-  void Piece(const Polygon& poly, int axis, std::int64_t i)
+  template <int Axis>
+  void Piece(const Polygon& poly, std::int64_t i)
   {
-    this->IJK[axis] = i;
-    if (axis < 2)
+    this->IJK[Axis] = i;
+    if constexpr (Axis < 2)
     {
-      this->Slabs(poly, axis + 1);
-      return;
+      this->Slabs<Axis + 1>(poly);
     }
+    else
+    {
+      this->Emit(poly);
+    }
+  }
+
+  /// The incidence of cell IJK and the triangle, whose part there is `poly`.
+  void Emit(const Polygon& poly)
+  {
     Vec3 centroidArea;
     double area;
     PolygonMoments(poly, this->M.Planes[this->T].Normal, centroidArea, area);
