@@ -82,18 +82,20 @@ public:
   }
 
   /// A kept block of at least `bytes` (a BulkBlockBytes size), or nullptr; `huge`: the
-  /// request is one for huge pages (BulkBytes or more before rounding), which needs a block
-  /// aligned to them.
+  /// request is one for huge pages (BulkBytes or more before rounding). Huge-page blocks go to
+  /// such requests only, and the others only to the others: a huge-page block needs the
+  /// alignment, and a smaller request in one (an output array in a 4 MiB block of the mesh
+  /// cutter's) wrote past the part its last owners had touched, which faulted in fresh pages
+  /// on every run, each a block of the same size being taken in turn.
   void* Take(std::size_t bytes, bool huge)
   {
     const std::lock_guard<std::mutex> lock(this->Mutex);
     for (auto it = this->Blocks.lower_bound(bytes);
          it != this->Blocks.end() && it->first / 2 <= bytes; ++it)
     {
-      // A huge-page request needs a huge-page aligned block (not a smaller one's malloc).
-      if (!huge || reinterpret_cast<std::uintptr_t>(it->second) % HugePageBytes == 0)
+      if (it->second.Huge == huge)
       {
-        void* p = it->second;
+        void* p = it->second.Address;
         if (it->first != bytes)
         {
           this->Larger[p] = it->first; // first: if this throws, the block is still kept
@@ -111,14 +113,15 @@ public:
   }
 
   /// Keep a block of `bytes` (its BulkBlockBytes size) if there is room; false if not.
-  bool Keep(void* p, std::size_t bytes)
+  /// `huge`: it came from a huge-page request.
+  bool Keep(void* p, std::size_t bytes, bool huge = false)
   {
     const std::lock_guard<std::mutex> lock(this->Mutex);
     if (this->Kept + bytes > this->Capacity())
     {
       return false;
     }
-    this->Blocks.emplace(bytes, p);
+    this->Blocks.emplace(bytes, Block{ p, huge });
     this->Kept += bytes;
     return true;
   }
@@ -190,7 +193,12 @@ private:
   }
 
   std::mutex Mutex;
-  std::multimap<std::size_t, void*> Blocks; // by size
+  struct Block
+  {
+    void* Address;
+    bool Huge; ///< from a huge-page request (aligned to and advised for huge pages)
+  };
+  std::multimap<std::size_t, Block> Blocks; // by size
   std::unordered_map<void*, std::size_t> Lent;
   std::unordered_map<void*, std::size_t> Larger; // handed out for a smaller request
   std::size_t Kept = 0;
@@ -243,7 +251,7 @@ inline void ReleaseBulk(void* p, std::size_t bytes) noexcept
   if (p && bytes >= CachedBytes)
   {
     BulkBlockCache& cache = BulkBlockCache::Instance();
-    if (cache.Keep(p, cache.TrueSize(p, BulkBlockBytes(bytes))))
+    if (cache.Keep(p, cache.TrueSize(p, BulkBlockBytes(bytes)), bytes >= BulkBytes))
     {
       return;
     }

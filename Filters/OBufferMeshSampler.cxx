@@ -844,7 +844,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   {
     // Reserved here, not by the threads: glibc unmaps a thread's arena when it empties, so
     // memory reserved there is faulted in afresh on every run.
-    v.reserve(BulkBytes / sizeof(Incidence));
+    // BulkBytes or more, to be a huge-page block (BulkBytes / 24 records fall 16 bytes short).
+    v.reserve((BulkBytes + sizeof(Incidence) - 1) / sizeof(Incidence));
   }
   vtkSMPTools::For(0, chunks, 1, [&](std::int64_t c0, std::int64_t c1) {
     for (std::int64_t c = c0; c < c1; ++c)
