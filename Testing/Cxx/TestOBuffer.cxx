@@ -384,6 +384,17 @@ TEST(OBufferBulkAllocator, FreedLargeBlocksAreReusedWithinTheCacheBound)
     EXPECT_EQ(again, block) << under;
     obuffer::ReleaseBulk(again, obuffer::BulkBytes - under);
   }
+  // Huge-page blocks go to huge-page requests only (a smaller array in one would write past
+  // what its last owners touched). 5 MiB + 12 KiB is no block size of BulkBlockBytes, so only
+  // this block has it; blocks of other requests below BulkBytes are at most 4 MiB.
+  {
+    const std::size_t odd = obuffer::BulkBytes + (std::size_t(1) << 20) + 3 * 4096;
+    void* block = std::malloc(odd);
+    ASSERT_TRUE(cache.Keep(block, odd, true));
+    EXPECT_EQ(cache.Take(odd - 4096, false), nullptr);
+    EXPECT_EQ(cache.Take(odd, true), block);
+    std::free(block);
+  }
   // Small blocks are freed, not kept; nothing is kept beyond the bound.
   const std::size_t kept = cache.KeptBytes();
   obuffer::ReleaseBulk(obuffer::AllocateBulk(1000), 1000);
