@@ -63,12 +63,13 @@ inline std::size_t BulkBlockBytes(std::size_t bytes)
 
 /**
  * Blocks of CachedBytes and more freed by ReleaseBulk, kept for reuse, process-wide and
- * thread-safe. A request takes the smallest kept block that holds it and is at most twice its
- * size; at most Capacity() bytes are kept (1/16 of the physical memory, at most 2 GiB), beyond
- * which blocks are freed. Never destroyed, so that containers released at exit still find it.
+ * thread-safe. A request takes the smallest kept block of its class (huge-page or not) that
+ * holds it and is at most twice its size; at most Capacity() bytes are kept (1/16 of the
+ * physical memory, at most 2 GiB), beyond which blocks are freed. Never destroyed, so that
+ * containers released at exit still find it.
  *
  * A block handed out for a smaller request is remembered with its own size and kept under it
- * again (TrueSize): its owner frees it by the size it asked for, and a block kept under that
+ * again (Keep): its owner frees it by the size it asked for, and a block kept under that
  * smaller size would be out of reach of the requests of its real size, which then took fresh
  * memory on every run (a 14 MiB block per M1 conversion, and 117 MiB in the second run).
  */
@@ -82,11 +83,10 @@ public:
   }
 
   /// A kept block of at least `bytes` (a BulkBlockBytes size), or nullptr; `huge`: the
-  /// request is one for huge pages (BulkBytes or more before rounding). Huge-page blocks go to
-  /// such requests only, and the others only to the others: a huge-page block needs the
-  /// alignment, and a smaller request in one (an output array in a 4 MiB block of the mesh
-  /// cutter's) wrote past the part its last owners had touched, which faulted in fresh pages
-  /// on every run, each a block of the same size being taken in turn.
+  /// request is one for huge pages (BulkBytes or more before rounding). Each class takes its
+  /// own blocks only: a huge-page request needs the alignment, and a smaller request given a
+  /// huge-page block (an output array in one of the mesh cutter's 4 MiB buffers, each touched
+  /// only in part) wrote past what its last owners had touched and faulted in fresh pages.
   void* Take(std::size_t bytes, bool huge)
   {
     const std::lock_guard<std::mutex> lock(this->Mutex);
@@ -112,11 +112,19 @@ public:
     return nullptr;
   }
 
-  /// Keep a block of `bytes` (its BulkBlockBytes size) if there is room; false if not.
-  /// `huge`: it came from a huge-page request.
-  bool Keep(void* p, std::size_t bytes, bool huge = false)
+  /// Keep block p, which its owner frees as `bytes` (a BulkBlockBytes size), if there is
+  /// room; false if not (the caller frees it). It is kept under its own size, larger than
+  /// `bytes` when Take handed it out for a smaller request. `huge`: it came from a huge-page
+  /// request.
+  bool Keep(void* p, std::size_t bytes, bool huge)
   {
     const std::lock_guard<std::mutex> lock(this->Mutex);
+    const auto larger = this->Larger.find(p);
+    if (larger != this->Larger.end())
+    {
+      bytes = larger->second;
+      this->Larger.erase(larger);
+    }
     if (this->Kept + bytes > this->Capacity())
     {
       return false;
@@ -124,21 +132,6 @@ public:
     this->Blocks.emplace(bytes, Block{ p, huge });
     this->Kept += bytes;
     return true;
-  }
-
-  /// The size of block p that its owner frees as `bytes` (a BulkBlockBytes size): larger when
-  /// Take handed it out for a smaller request (and forgotten then).
-  std::size_t TrueSize(void* p, std::size_t bytes)
-  {
-    const std::lock_guard<std::mutex> lock(this->Mutex);
-    const auto it = this->Larger.find(p);
-    if (it == this->Larger.end())
-    {
-      return bytes;
-    }
-    const std::size_t size = it->second;
-    this->Larger.erase(it);
-    return size;
   }
 
   /// A block fresh from the system at p: no size remembered for an earlier block there (one
@@ -250,8 +243,7 @@ inline void ReleaseBulk(void* p, std::size_t bytes) noexcept
 {
   if (p && bytes >= CachedBytes)
   {
-    BulkBlockCache& cache = BulkBlockCache::Instance();
-    if (cache.Keep(p, cache.TrueSize(p, BulkBlockBytes(bytes)), bytes >= BulkBytes))
+    if (BulkBlockCache::Instance().Keep(p, BulkBlockBytes(bytes), bytes >= BulkBytes))
     {
       return;
     }

@@ -375,7 +375,7 @@ TEST(OBufferBulkAllocator, FreedLargeBlocksAreReusedWithinTheCacheBound)
     EXPECT_EQ(again.data(), first);
   }
   // A block just under BulkBytes has 4 KiB pages, rounded up to BulkBytes: the same request
-  // finds it again (it is not taken for a huge-page request, whose block must be aligned).
+  // finds it again (it is not taken for a huge-page request, which takes huge-page blocks).
   for (std::size_t under : { std::size_t(16), std::size_t(1) })
   {
     void* block = obuffer::AllocateBulk(obuffer::BulkBytes - under);
@@ -400,7 +400,7 @@ TEST(OBufferBulkAllocator, FreedLargeBlocksAreReusedWithinTheCacheBound)
   obuffer::ReleaseBulk(obuffer::AllocateBulk(1000), 1000);
   EXPECT_EQ(cache.KeptBytes(), kept);
   void* p = std::malloc(64);
-  EXPECT_FALSE(cache.Keep(p, cache.Capacity() + 1));
+  EXPECT_FALSE(cache.Keep(p, cache.Capacity() + 1, false));
   std::free(p);
   EXPECT_EQ(cache.KeptBytes(), kept);
   EXPECT_LE(cache.KeptBytes(), cache.Capacity());
