@@ -648,14 +648,13 @@ private:
   template <int Axis>
   void Slabs(const Polygon& poly)
   {
-    constexpr int axis = Axis;
-    double mn = poly.V[0][axis], mx = mn;
+    double mn = poly.V[0][Axis], mx = mn;
     for (int v = 1; v < poly.N; ++v)
     {
-      mn = std::min(mn, poly.V[v][axis]);
-      mx = std::max(mx, poly.V[v][axis]);
+      mn = std::min(mn, poly.V[v][Axis]);
+      mx = std::max(mx, poly.V[v][Axis]);
     }
-    const std::int64_t last = this->G.Dimensions[axis] - 1;
+    const std::int64_t last = this->G.Dimensions[Axis] - 1;
     if (mx < -0.5 || mn > static_cast<double>(last) + 0.5)
     {
       return; // outside the grid (its far faces are inside: the last cells keep them)
@@ -679,7 +678,7 @@ private:
     int next = 0;
     if (mn < -0.5)
     {
-      SplitPolygon<false>(*rest, axis, -0.5, below, buffers[next]);
+      SplitPolygon<false>(*rest, Axis, -0.5, below, buffers[next]);
       rest = &buffers[next];
       next = 1 - next;
     }
@@ -693,11 +692,11 @@ private:
       const double bound = static_cast<double>(i) + 0.5;
       if (i == last)
       {
-        SplitPolygon<true>(*rest, axis, bound, below, buffers[next]);
+        SplitPolygon<true>(*rest, Axis, bound, below, buffers[next]);
       }
       else
       {
-        SplitPolygon<false>(*rest, axis, bound, below, buffers[next]);
+        SplitPolygon<false>(*rest, Axis, bound, below, buffers[next]);
       }
       if (below.N >= 3)
       {
