@@ -330,16 +330,27 @@ struct Ours
   {
   }
   Timing Run(const std::string& method) { return Orbit(method, this->View, this->Mapper); }
-  /// One switch of the mapper timed on and off in turns (OrbitInTurns); the off timing carries
-  /// "paired_ratio", the median over the views of off / on. The switch is left on.
+  /// States of the mapper timed in turns (OrbitInTurns); each timing after the first carries
+  /// "paired_ratio", the median over the views of it / the first. The first state is left set.
+  std::vector<Timing> InTurns(const std::vector<State>& states)
+  {
+    std::vector<Timing> t = OrbitInTurns(this->View, states, this->Mapper);
+    for (size_t k = 1; k < t.size(); ++k)
+    {
+      AddPairedRatio(t[k], t[0]);
+    }
+    if (states.front().second)
+    {
+      states.front().second();
+    }
+    return t;
+  }
+  /// One switch of the mapper timed on and off in turns; left on.
   std::pair<Timing, Timing> InTurns(const std::string& onMethod, const std::string& offMethod,
     const std::function<void(bool)>& set)
   {
-    std::vector<Timing> t = OrbitInTurns(this->View,
-      { State(onMethod, [&]() { set(true); }), State(offMethod, [&]() { set(false); }) },
-      this->Mapper);
-    AddPairedRatio(t[1], t[0]);
-    set(true);
+    std::vector<Timing> t = this->InTurns(
+      { State(onMethod, [&]() { set(true); }), State(offMethod, [&]() { set(false); }) });
     return { t[0], t[1] };
   }
 };
@@ -605,18 +616,10 @@ int main(int argc, char* argv[])
         mapper->SetEarlyTermination(opaque);
       };
     };
-    std::vector<Timing> t = OrbitInTurns(ours.View,
-      { State("skipping_on", skips(true, true, true)),
-        State("skipping_off", skips(false, false, false)),
-        State("transparent_bricks_off", skips(false, true, true)),
-        State("early_termination_off", skips(true, true, false)) },
-      mapper);
-    for (size_t k = 1; k < t.size(); ++k)
-    {
-      AddPairedRatio(t[k], t[0]);
-    }
-    skips(true, true, true)();
-    c.Methods = t;
+    c.Methods = ours.InTurns({ State("skipping_on", skips(true, true, true)),
+      State("skipping_off", skips(false, false, false)),
+      State("transparent_bricks_off", skips(false, true, true)),
+      State("early_termination_off", skips(true, true, false)) });
     cases.push_back(c);
   }
 
