@@ -133,35 +133,14 @@ double ZlibSize(const std::vector<unsigned char>& bytes)
 }
 
 /**
- * What other encodings of the same O-buffer would cost, in bytes per sample (zlib level 6, no
- * headers): estimates for the report, not a file format.
- * - local indices as deltas inside each brick (first sample of a brick: its index), LEB128
- *   bytes: sorted indices make small deltas, 0 for a repeated cell;
- * - offsets as axis planes (all x, then all y, then all z; for more than 8 bits, low bytes then
- *   high bytes of each plane).
+ * What another encoding of the same O-buffer would cost, in bytes per sample (zlib level 6, no
+ * headers): an estimate for the report, not a file format. Offsets as axis planes (all x, then
+ * all y, then all z; for more than 8 bits, low bytes then high bytes of each plane).
  */
 void WriteEncodingEstimates(Json& json, vtkOBuffer* ob)
 {
   const vtkIdType n = ob->GetNumberOfSamples();
   const double samples = static_cast<double>(n);
-  const unsigned short* local = ob->GetLocalIndexArray()->GetPointer(0);
-  const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
-  const vtkIdType nb = ob->GetNumberOfBricks();
-  std::vector<unsigned char> deltas;
-  deltas.reserve(static_cast<size_t>(n));
-  for (vtkIdType b = 0; b < nb; ++b)
-  {
-    for (vtkIdType j = starts[b]; j < starts[b + 1]; ++j)
-    {
-      unsigned v = j == starts[b] ? local[j] : static_cast<unsigned>(local[j] - local[j - 1]);
-      while (v >= 0x80)
-      {
-        deltas.push_back(static_cast<unsigned char>(v | 0x80));
-        v >>= 7;
-      }
-      deltas.push_back(static_cast<unsigned char>(v));
-    }
-  }
   vtkDataArray* offsets = ob->GetOffsetsArray();
   const int d = offsets->GetNumberOfComponents();
   const int width = offsets->GetDataTypeSize();
@@ -179,7 +158,6 @@ void WriteEncodingEstimates(Json& json, vtkOBuffer* ob)
     }
   }
   json.BeginObject("encoding_estimates_bytes_per_sample");
-  json.Value("local_index_brick_deltas_zlib", ZlibSize(deltas) / samples);
   json.Value("offsets_axis_planes_zlib", ZlibSize(planes) / samples);
   json.EndObject();
 }

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * @file   OBufferFileFormat.h
- * @brief  The `.obuf` file format, version 1, and the byte-level helpers both ends share.
+ * @brief  The `.obuf` file format, version 2, and the byte-level helpers both ends share.
  *
  * All numbers are little-endian. A file is a 128-byte header, then sections, then nothing.
  *
  * Header (offset, type, field):
  *   0  char[8]    magic "OBUF\r\n\x1a\n" (a text-mode transfer or a truncated first line shows)
- *   8  uint32     format version, 1
+ *   8  uint32     format version, 2 (the reader reads version 1 too: it differs in LOCI only)
  *   12 uint32     header size, 128
  *   16 uint32     dimension, 2 or 3
  *   20 uint32     bits per axis, 0 (float offsets) or 1..16
@@ -35,7 +35,14 @@
  * Payloads (decoded):
  *   BKEY  int64 per brick: brick key (x fastest over bricks of 16^3, or 64^2 in 2D), increasing
  *   BCNT  uint32 per brick: number of samples in the brick (each > 0, summing to the samples)
- *   LOCI  the 12-bit index of each sample's grid point inside its brick, bit-packed LSB first
+ *   LOCI  the 12-bit index of each sample's grid point inside its brick, as differences inside
+ *         each brick: a brick's first sample its index, every other sample its index minus the
+ *         previous sample's (samples are sorted by it inside a brick: >= 0, and 0 for a cell's
+ *         further samples). Each difference is an unsigned LEB128 number: one byte below 128,
+ *         else two, (d & 127) | 128 and then d >> 7 (1..31); no other form, so that a file has
+ *         one encoding of its values. Sorted indices make small differences, which zlib packs
+ *         to a fraction of the 12 bits (0.1 to 1 byte a sample, against 1 to 1.5 for version 1).
+ *         Version 1: the indices bit-packed, 12 bits each, LSB first.
  *   LEVL  uint8 per sample: its refinement level, 0..8
  *   OFFS  bits > 0: dimension x bits bits per sample, bit-packed LSB first, axis fastest; in an
  *         adaptive file a sample of level L has bits + L bits per axis (at most 16);
@@ -63,7 +70,9 @@ namespace obuffer
 namespace file
 {
 constexpr char Magic[8] = { 'O', 'B', 'U', 'F', '\r', '\n', '\x1a', '\n' };
-constexpr std::uint32_t Version = 1;
+constexpr std::uint32_t Version = 2;
+/// The oldest version the reader reads.
+constexpr std::uint32_t OldestVersion = 1;
 constexpr std::uint32_t HeaderSize = 128;
 constexpr std::uint32_t SectionHeaderSize = 32;
 constexpr std::uint32_t MaximumAttributeArrays = 4096;
@@ -221,6 +230,41 @@ inline void Unshuffle(const unsigned char* in, std::uint64_t size, unsigned elem
   {
     std::memcpy(out.data() + n * elementSize, in + n * elementSize, size - n * elementSize);
   }
+}
+
+/// Append a local-index difference (< 4096) as LEB128 (LOCI, version 2).
+inline void PutIndexDifference(std::vector<unsigned char>& out, unsigned d)
+{
+  if (d < 128)
+  {
+    out.push_back(static_cast<unsigned char>(d));
+  }
+  else
+  {
+    out.push_back(static_cast<unsigned char>((d & 127) | 128));
+    out.push_back(static_cast<unsigned char>(d >> 7));
+  }
+}
+
+/// Read a local-index difference written by PutIndexDifference from [p, end); false for a
+/// stream that ends inside it or a form PutIndexDifference does not write.
+inline bool GetIndexDifference(const unsigned char*& p, const unsigned char* end, unsigned& d)
+{
+  if (p == end)
+  {
+    return false;
+  }
+  d = *p++;
+  if (d < 128)
+  {
+    return true;
+  }
+  if (p == end || *p == 0 || *p >= 32)
+  {
+    return false;
+  }
+  d = (d & 127) | static_cast<unsigned>(*p++) << 7;
+  return true;
 }
 
 /// a * b, or false when it overflows 2^63.

@@ -20,6 +20,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -69,12 +70,19 @@ struct ReadError
   throw ReadError{ message };
 }
 
-/**
- * Read the next section, which must carry `tag`. `expected` is the decoded size the counts
- * imply, or 0 with `variable` set when the payload describes its own size.
- */
-void ReadSection(Input& in, const char tag[4], std::uint64_t expected, bool variable,
-  std::vector<unsigned char>& payload)
+/// The decoded sizes a section may have, from the counts read before it.
+struct SizeRange
+{
+  std::uint64_t Minimum = 0;
+  std::uint64_t Maximum = std::numeric_limits<std::uint64_t>::max();
+};
+SizeRange Exactly(std::uint64_t size)
+{
+  return { size, size };
+}
+
+/// Read the next section, which must carry `tag` and a decoded size in `sizes`.
+void ReadSection(Input& in, const char tag[4], SizeRange sizes, std::vector<unsigned char>& payload)
 {
   const std::string name(tag, 4);
   unsigned char header[fmt::SectionHeaderSize];
@@ -102,7 +110,7 @@ void ReadSection(Input& in, const char tag[4], std::uint64_t expected, bool vari
   {
     Fail("section " + name + " has an invalid shuffle size");
   }
-  if (!variable && decoded != expected)
+  if (decoded < sizes.Minimum || decoded > sizes.Maximum)
   {
     Fail("section " + name + " has the wrong size for the counts in the header");
   }
@@ -232,9 +240,10 @@ void Parse(Input& in, vtkOBuffer* output)
     Fail("not an .obuf file (wrong magic)");
   }
   const std::uint32_t version = fmt::GetU32(header + 8);
-  if (version != fmt::Version)
+  if (version < fmt::OldestVersion || version > fmt::Version)
   {
-    Fail("unsupported .obuf version " + std::to_string(version) + " (this reader knows 1)");
+    Fail("unsupported .obuf version " + std::to_string(version) + " (this reader knows " +
+      std::to_string(fmt::OldestVersion) + " to " + std::to_string(fmt::Version) + ")");
   }
   if (fmt::GetU32(header + 124) != static_cast<std::uint32_t>(crc32(0L, header, 124)))
   {
@@ -293,7 +302,7 @@ void Parse(Input& in, vtkOBuffer* output)
 
   // Bricks.
   std::vector<unsigned char> payload;
-  ReadSection(in, "BKEY", Checked(nb, 8), false, payload);
+  ReadSection(in, "BKEY", Exactly(Checked(nb, 8)), payload);
   vtkNew<vtkTypeInt64Array> keys;
   keys->SetNumberOfValues(static_cast<vtkIdType>(nb));
   CheckAllocated(keys, nb);
@@ -301,7 +310,7 @@ void Parse(Input& in, vtkOBuffer* output)
   {
     std::memcpy(keys->GetPointer(0), payload.data(), payload.size());
   }
-  ReadSection(in, "BCNT", Checked(nb, 4), false, payload);
+  ReadSection(in, "BCNT", Exactly(Checked(nb, 4)), payload);
   vtkNew<vtkIdTypeArray> starts;
   starts->SetNumberOfValues(static_cast<vtkIdType>(nb + 1));
   CheckAllocated(starts, nb + 1);
@@ -327,18 +336,49 @@ void Parse(Input& in, vtkOBuffer* output)
   starts->SetValue(static_cast<vtkIdType>(nb), static_cast<vtkIdType>(n));
 
   // Local indices.
-  ReadSection(in, "LOCI", fmt::PackedSize(n, obuffer::LocalIndexBits), false, payload);
   vtkNew<vtkUnsignedShortArray> local;
   local->SetNumberOfValues(static_cast<vtkIdType>(n));
   CheckAllocated(local, n);
+  unsigned short* l = local->GetPointer(0);
+  if (version == 1)
   {
+    ReadSection(in, "LOCI", Exactly(fmt::PackedSize(n, obuffer::LocalIndexBits)), payload);
     fmt::BitReader bits(payload.data(), payload.size());
-    unsigned short* l = local->GetPointer(0);
     for (std::uint64_t i = 0; i < n; ++i)
     {
       l[i] = static_cast<unsigned short>(bits.Get(obuffer::LocalIndexBits));
     }
     CheckPadding(payload, n * obuffer::LocalIndexBits, "LOCI");
+  }
+  else
+  {
+    // One or two bytes a difference.
+    ReadSection(in, "LOCI", { n, Checked(n, 2) }, payload);
+    const unsigned char* p = payload.data();
+    const unsigned char* end = p + payload.size();
+    const vtkIdType* s = starts->GetPointer(0);
+    for (std::uint64_t b = 0; b < nb; ++b)
+    {
+      unsigned index = 0;
+      for (vtkIdType i = s[b]; i < s[b + 1]; ++i)
+      {
+        unsigned difference;
+        if (!fmt::GetIndexDifference(p, end, difference))
+        {
+          Fail("section LOCI ends early or holds a difference in a form the format does not use");
+        }
+        index += difference;
+        if (index > obuffer::LocalIndexMask)
+        {
+          Fail("section LOCI gives a sample a local index above 4095");
+        }
+        l[i] = static_cast<unsigned short>(index);
+      }
+    }
+    if (p != end)
+    {
+      Fail("section LOCI holds more than the samples' local indices");
+    }
   }
 
   // Levels (adaptive files): each sample's offsets then have bits + level bits per axis.
@@ -347,7 +387,7 @@ void Parse(Input& in, vtkOBuffer* output)
   int storageBits = grid.BitsPerAxis;
   if (adaptive)
   {
-    ReadSection(in, "LEVL", n, false, payload);
+    ReadSection(in, "LEVL", Exactly(n), payload);
     levels = vtkSmartPointer<vtkUnsignedCharArray>::New();
     levels->SetNumberOfValues(static_cast<vtkIdType>(n));
     CheckAllocated(levels, n);
@@ -377,7 +417,7 @@ void Parse(Input& in, vtkOBuffer* output)
   vtkSmartPointer<vtkDataArray> offsets;
   if (grid.BitsPerAxis == 0)
   {
-    ReadSection(in, "OFFS", Checked(values, 4), false, payload);
+    ReadSection(in, "OFFS", Exactly(Checked(values, 4)), payload);
     auto floats = vtkSmartPointer<vtkFloatArray>::New();
     floats->SetNumberOfComponents(d);
     floats->SetNumberOfTuples(static_cast<vtkIdType>(n));
@@ -390,7 +430,7 @@ void Parse(Input& in, vtkOBuffer* output)
   }
   else
   {
-    ReadSection(in, "OFFS", (offsetBits + 7) / 8, false, payload);
+    ReadSection(in, "OFFS", Exactly((offsetBits + 7) / 8), payload);
     CheckPadding(payload, offsetBits, "OFFS");
     fmt::BitReader bits(payload.data(), payload.size());
     if (storageBits <= 8)
@@ -426,7 +466,7 @@ void Parse(Input& in, vtkOBuffer* output)
   std::set<std::string> names;
   for (std::uint32_t i = 0; i < arrays; ++i)
   {
-    ReadSection(in, "ATTR", 0, true, payload);
+    ReadSection(in, "ATTR", SizeRange(), payload);
     if (payload.size() < 2)
     {
       Fail("an attribute section is too short");
@@ -487,7 +527,7 @@ void Parse(Input& in, vtkOBuffer* output)
       pd->SetActiveAttribute(name.c_str(), role);
     }
   }
-  ReadSection(in, "END ", 0, false, payload);
+  ReadSection(in, "END ", Exactly(0), payload);
   if (in.Remaining() != 0)
   {
     Fail("the file has bytes after its END section");

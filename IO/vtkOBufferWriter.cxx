@@ -187,7 +187,7 @@ void vtkOBufferWriter::WriteData()
   {
     if (starts[b + 1] - starts[b] > static_cast<vtkIdType>(UINT32_MAX))
     {
-      vtkErrorMacro("A brick holds more than 2^32 samples; .obuf version 1 cannot store it.");
+      vtkErrorMacro("A brick holds more than 2^32 samples; the .obuf format cannot store it.");
       this->SetErrorCode(vtkErrorCode::UnknownError);
       return;
     }
@@ -200,18 +200,22 @@ void vtkOBufferWriter::WriteData()
       level);
   this->UpdateProgress(0.2);
 
-  // Local indices and offsets, bit-packed.
+  // Local indices as differences inside each brick; offsets bit-packed.
   {
-    std::vector<unsigned char> packed;
-    packed.reserve(static_cast<size_t>(fmt::PackedSize(n, obuffer::LocalIndexBits)));
-    fmt::BitWriter bits(packed);
+    std::vector<unsigned char> differences;
+    differences.reserve(static_cast<size_t>(n));
     const unsigned short* local = input->GetLocalIndexArray()->GetPointer(0);
-    for (vtkIdType i = 0; i < n; ++i)
+    for (vtkIdType b = 0; b < nb; ++b)
     {
-      bits.Put(local[i], obuffer::LocalIndexBits);
+      // Sorted inside a brick, below 4096: Adopt checked the structure.
+      unsigned previous = 0;
+      for (vtkIdType i = starts[b]; i < starts[b + 1]; ++i)
+      {
+        fmt::PutIndexDifference(differences, local[i] - previous);
+        previous = local[i];
+      }
     }
-    bits.Flush();
-    ok = ok && AppendSection(out, "LOCI", packed.data(), packed.size(), 1, level);
+    ok = ok && AppendSection(out, "LOCI", differences.data(), differences.size(), 1, level);
   }
   if (levels)
   {

@@ -511,6 +511,41 @@ Buffer Pack(const std::vector<std::uint32_t>& v, int bits)
   return p;
 }
 
+/// LEB128 numbers (7 bits a byte, low first), any length: LOCI of version 2 is these, for the
+/// differences of the local indices inside each brick (OBufferFileFormat.h), coded here from
+/// the format's text and not with the library's helpers.
+Buffer Leb128(const std::vector<std::uint32_t>& values)
+{
+  Buffer p;
+  for (std::uint32_t v : values)
+  {
+    while (v >= 128)
+    {
+      p.push_back(static_cast<unsigned char>((v & 127) | 128));
+      v >>= 7;
+    }
+    p.push_back(static_cast<unsigned char>(v));
+  }
+  return p;
+}
+
+/// The local-index differences of an O-buffer, brick by brick.
+std::vector<std::uint32_t> LocalIndexDifferences(vtkOBuffer* ob)
+{
+  const unsigned short* l = ob->GetLocalIndexArray()->GetPointer(0);
+  std::vector<std::uint32_t> d;
+  for (vtkIdType b = 0; b < ob->GetNumberOfBricks(); ++b)
+  {
+    vtkIdType range[2];
+    ob->GetBrickSampleRange(b, range);
+    for (vtkIdType i = range[0]; i < range[1]; ++i)
+    {
+      d.push_back(i == range[0] ? l[i] : static_cast<std::uint32_t>(l[i] - l[i - 1]));
+    }
+  }
+  return d;
+}
+
 class Corrupt : public ::testing::TestWithParam<int>
 {
 protected:
@@ -564,7 +599,7 @@ TEST_P(Corrupt, WrongMagic)
 
 TEST_P(Corrupt, UnsupportedVersion)
 {
-  for (std::uint32_t version : { 0u, 2u, 0x01000000u, 0xffffffffu })
+  for (std::uint32_t version : { 0u, fmt::Version + 1, 0x01000000u, 0xffffffffu })
   {
     EXPECT_TRUE(Refused(this->Base().SetU32(header::Version, version).Bytes, "version"))
       << version;
@@ -671,7 +706,7 @@ TEST_P(Corrupt, LyingSampleCount)
   Buffer counts = image.Payload("BCNT");
   fmt::PutU32(counts.data(), fmt::GetU32(counts.data()) + 1);
   image.SetPayload("BCNT", counts).SetU64(header::Samples, this->N + 1);
-  EXPECT_TRUE(Refused(image.Bytes, "size"));
+  EXPECT_TRUE(Refused(image.Bytes, "LOCI"));
 }
 
 TEST_P(Corrupt, LyingBrickCount)
@@ -1079,21 +1114,17 @@ TEST_P(Corrupt, UnsortedOrInvalidBrickKeys)
   }
 }
 
-TEST_P(Corrupt, LocalIndexOutsideTheGridOrUnsorted)
+TEST_P(Corrupt, LocalIndexOutsideTheGridOrBadlyCoded)
 {
-  const Buffer packed = this->Base().Payload("LOCI");
-  ASSERT_EQ(packed.size(), fmt::PackedSize(this->N, obuffer::LocalIndexBits));
-  const std::vector<std::uint32_t> local = Unpack(packed, this->N, obuffer::LocalIndexBits);
-  // The O-buffer's own arrays say what the file holds.
-  const unsigned short* l = this->OB->GetLocalIndexArray()->GetPointer(0);
-  for (std::uint64_t i = 0; i < this->N; ++i)
-  {
-    ASSERT_EQ(local[i], l[i]);
-  }
-  auto withLocal = [&](const std::function<void(std::vector<std::uint32_t>&)>& edit) {
-    std::vector<std::uint32_t> v = local;
+  // The writer codes the local indices as the format says.
+  const std::vector<std::uint32_t> differences = LocalIndexDifferences(this->OB);
+  const Buffer coded = this->Base().Payload("LOCI");
+  ASSERT_EQ(coded, Leb128(differences));
+  ASSERT_GT(coded.size(), this->N) << "the test data has differences of two bytes";
+  auto withDifferences = [&](const std::function<void(std::vector<std::uint32_t>&)>& edit) {
+    std::vector<std::uint32_t> v = differences;
     edit(v);
-    return this->Base().SetPayload("LOCI", Pack(v, obuffer::LocalIndexBits)).Bytes;
+    return this->Base().SetPayload("LOCI", Leb128(v)).Bytes;
   };
   // The last brick is the grid's far corner (the test data puts a sample there), which the
   // grid only partly covers: its last point, local index 4095, lies outside.
@@ -1102,34 +1133,100 @@ TEST_P(Corrupt, LocalIndexOutsideTheGridOrUnsorted)
   ASSERT_EQ(this->OB->GetBrickKeysArray()->GetValue(static_cast<vtkIdType>(this->NB - 1)),
     grid.NumberOfBricks() - 1);
   ASSERT_NE(grid.Dimensions[0] % 16, 0);
-  EXPECT_TRUE(
-    Refused(withLocal([&](std::vector<std::uint32_t>& v) { v.back() = 4095; }), "outside"));
-  // Not sorted inside a brick.
+  const unsigned short* l = this->OB->GetLocalIndexArray()->GetPointer(0);
+  const std::uint32_t lastIndex = l[this->N - 1];
+  ASSERT_LT(lastIndex, 4095u);
+  EXPECT_TRUE(Refused(withDifferences([&](std::vector<std::uint32_t>& v) {
+    v.back() += 4095 - lastIndex;
+  }), "outside"));
+  // Differences that add up past 4095 (the first brick has several samples), and one that is
+  // past 4095 itself.
   vtkIdType range[2];
   this->OB->GetBrickSampleRange(0, range);
   ASSERT_GE(range[1] - range[0], 2);
+  EXPECT_TRUE(Refused(withDifferences([&](std::vector<std::uint32_t>& v) {
+    v[0] = 4000;
+    v[1] = 96;
+  }), "above 4095"));
+  EXPECT_TRUE(Refused(withDifferences([&](std::vector<std::uint32_t>& v) { v[0] = 4096; }), "LOCI"));
+  EXPECT_TRUE(
+    Refused(withDifferences([&](std::vector<std::uint32_t>& v) { v[0] = 1u << 20; }), "LOCI"));
+  // A difference in a longer form than the shortest: one byte of value 5 as (5 | 128, 0).
+  {
+    Buffer padded = Leb128({ 5 });
+    ASSERT_EQ(padded.size(), 1u);
+    Buffer longer = coded;
+    longer.erase(longer.begin(), longer.begin() + static_cast<long>(Leb128({ differences[0] }).size()));
+    std::vector<std::uint32_t> rest(differences.begin() + 1, differences.end());
+    ASSERT_EQ(longer, Leb128(rest));
+    const std::uint32_t first = differences[0];
+    Buffer nonMinimal = first < 128
+      ? Buffer{ static_cast<unsigned char>(first | 128), 0 }
+      : Buffer{ static_cast<unsigned char>((first & 127) | 128),
+          static_cast<unsigned char>((first >> 7) | 128), 0 };
+    nonMinimal.insert(nonMinimal.end(), longer.begin(), longer.end());
+    EXPECT_TRUE(Refused(this->Base().SetPayload("LOCI", nonMinimal).Bytes, "LOCI"));
+  }
+  // Ends inside a two-byte difference, or before the last sample's; a byte after the last.
+  {
+    Buffer cut = coded;
+    size_t i = cut.size();
+    while (i > 0 && !(cut[i - 1] & 128))
+    {
+      --i;
+    }
+    ASSERT_GT(i, 0u) << "a two-byte difference";
+    cut.resize(i);
+    EXPECT_TRUE(Refused(this->Base().SetPayload("LOCI", cut).Bytes, "LOCI"));
+  }
+  EXPECT_TRUE(
+    Refused(this->Base().SetPayload("LOCI", Buffer(coded.begin(), coded.end() - 1)).Bytes, "LOCI"));
+  Buffer longer = coded;
+  longer.push_back(0);
+  EXPECT_TRUE(Refused(this->Base().SetPayload("LOCI", longer).Bytes, "LOCI"));
+  // Shorter than a byte a sample, longer than two: the size alone refuses it.
+  EXPECT_TRUE(Refused(
+    this->Base().SetPayload("LOCI", Buffer(static_cast<size_t>(this->N - 1), 0)).Bytes, "size"));
+  EXPECT_TRUE(Refused(
+    this->Base().SetPayload("LOCI", Buffer(static_cast<size_t>(2 * this->N + 1), 0)).Bytes, "size"));
+}
+
+TEST_P(Corrupt, VersionOneFilesRead)
+{
+  // Version 1 differs in LOCI only: the indices bit-packed, 12 bits each.
+  const unsigned short* l = this->OB->GetLocalIndexArray()->GetPointer(0);
+  const std::vector<std::uint32_t> local(l, l + this->N);
+  auto versionOne = [&](const Buffer& loci) {
+    return this->Base().SetU32(header::Version, 1).SetPayload("LOCI", loci).Bytes;
+  };
+  const Buffer packed = Pack(local, obuffer::LocalIndexBits);
+  const ReadResult read = ReadFromString(versionOne(packed));
+  ASSERT_EQ(read.LastError, "");
+  EXPECT_TRUE(SameOBuffer(this->OB, read.Output));
+  // What is read is written as version 2, the file the O-buffer makes.
+  EXPECT_EQ(WriteToString(read.Output, this->Level), this->Valid);
+  // Not sorted inside a brick (version 2 cannot say it: its differences are >= 0).
+  vtkIdType range[2];
+  this->OB->GetBrickSampleRange(0, range);
   vtkIdType i = range[0];
   while (i + 1 < range[1] && local[static_cast<size_t>(i)] == local[static_cast<size_t>(i + 1)])
   {
     ++i;
   }
   ASSERT_LT(i + 1, range[1]) << "the first brick has one cell only";
-  EXPECT_TRUE(Refused(withLocal([&](std::vector<std::uint32_t>& v) {
-    std::swap(v[static_cast<size_t>(i)], v[static_cast<size_t>(i + 1)]);
-  }), "sorted"));
+  std::vector<std::uint32_t> swapped = local;
+  std::swap(swapped[static_cast<size_t>(i)], swapped[static_cast<size_t>(i + 1)]);
+  EXPECT_TRUE(Refused(versionOne(Pack(swapped, obuffer::LocalIndexBits)), "sorted"));
   // Bits set after the last index (the packed stream is padded with zeros).
-  if ((this->N * obuffer::LocalIndexBits) % 8 != 0)
-  {
-    Buffer stray = packed;
-    stray.back() = static_cast<unsigned char>(stray.back() | 0x80);
-    EXPECT_TRUE(Refused(this->Base().SetPayload("LOCI", stray).Bytes, "LOCI"));
-  }
+  ASSERT_NE((this->N * obuffer::LocalIndexBits) % 8, 0u);
+  Buffer stray = packed;
+  stray.back() = static_cast<unsigned char>(stray.back() | 0x80);
+  EXPECT_TRUE(Refused(versionOne(stray), "LOCI"));
   // A section longer or shorter than the count needs.
   Buffer longer = packed;
   longer.push_back(0);
-  EXPECT_TRUE(Refused(this->Base().SetPayload("LOCI", longer).Bytes, "size"));
-  EXPECT_TRUE(Refused(
-    this->Base().SetPayload("LOCI", Buffer(packed.begin(), packed.end() - 1)).Bytes, "size"));
+  EXPECT_TRUE(Refused(versionOne(longer), "size"));
+  EXPECT_TRUE(Refused(versionOne(Buffer(packed.begin(), packed.end() - 1)), "size"));
 }
 
 TEST_P(Corrupt, OffsetsBeyondTheirBits)
@@ -1261,6 +1358,52 @@ TEST(OBufferFiles, MissingFileOrName)
   EXPECT_EQ(vtkOBufferReader::CanReadFile(OBUFFER_TEMP_DIR "/no-such-file.obuf"), 0);
   EXPECT_EQ(vtkOBufferReader::CanReadFile(OBUFFER_DATA_DIR "/bunny_scans/bun000.ply"), 0);
   EXPECT_FALSE(errors->Messages.empty());
+}
+
+// A file that the version-1 writer made (Testing/Data/obuf/make_spiral_version1.py, at commit
+// d56fb8e): 500 points on a spiral, nonuniform at resolution 32, 8 bits, with their numbers as
+// the point array "Index". Read now, every sample is where its point was, within the
+// quantization bound, and rewriting it as version 2 keeps everything.
+TEST(OBufferFiles, CommittedVersionOneFileReads)
+{
+  const std::string path = OBUFFER_DATA_DIR "/obuf/spiral-version1.obuf";
+  std::ifstream file(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 128u) << path;
+  ASSERT_EQ(GetU32At(bytes, header::Version), 1u);
+  const ReadResult read = ReadFromString(bytes);
+  ASSERT_EQ(read.LastError, "");
+  vtkOBuffer* ob = read.Output;
+  constexpr int N = 500;
+  ASSERT_EQ(ob->GetNumberOfSamples(), N);
+  vtkDataArray* index = ob->GetPointData()->GetArray("Index");
+  ASSERT_TRUE(index);
+  obuffer::Grid grid;
+  ob->GetGrid(grid);
+  EXPECT_EQ(grid.BitsPerAxis, 8);
+  const double bound = obuffer::QuantizationErrorPerAxis(8) * 1.000001;
+  std::vector<int> seen(N, 0);
+  for (vtkIdType i = 0; i < N; ++i)
+  {
+    const int k = static_cast<int>(index->GetComponent(i, 0));
+    ASSERT_GE(k, 0);
+    ASSERT_LT(k, N);
+    ++seen[static_cast<size_t>(k)];
+    const double t = 0.37 * k, r = 1.0 + 0.3 * k / N;
+    const double expected[3] = { r * std::cos(t), r * std::sin(t), 2.0 * k / N - 1.0 };
+    double x[3];
+    ob->GetSamplePosition(i, x);
+    for (int a = 0; a < 3; ++a)
+    {
+      EXPECT_LE(std::fabs(x[a] - expected[a]) / grid.Spacing[a], bound) << "point " << k;
+    }
+  }
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), N) << "every point once";
+  const std::string rewritten = WriteToString(ob, 6);
+  EXPECT_EQ(GetU32At(rewritten, header::Version), fmt::Version);
+  const ReadResult again = ReadFromString(rewritten);
+  ASSERT_EQ(again.LastError, "");
+  EXPECT_TRUE(SameOBuffer(ob, again.Output));
 }
 
 // ---------------------------------------------------------------------------------------------
