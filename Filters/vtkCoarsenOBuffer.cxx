@@ -1,12 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkCoarsenOBuffer.h"
 
+#include "vtkIdTypeArray.h"
+
 #include "OBufferBulkAllocator.h"
 #include "OBufferGeometry.h"
 #include "OBufferGrid.h"
 #include "OBufferRadixSort.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
+#include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkOBuffer.h"
@@ -79,6 +82,7 @@ int vtkCoarsenOBuffer::RequestData(
 {
   vtkPolyData* inputData = vtkPolyData::GetData(inputVector[0]);
   vtkOBuffer* output = vtkOBuffer::GetData(outputVector);
+  this->FineToCoarseMap = nullptr;
   vtkNew<vtkOBuffer> input;
   std::string why;
   if (!input->Adopt(inputData, &why))
@@ -428,8 +432,33 @@ int vtkCoarsenOBuffer::RequestData(
   });
   this->UpdateProgress(0.8);
 
+  // Each group's samples are made in key order, one after the other, and Finalize sorts
+  // stably by key: output sample firstOut[g] + sheet is the one built there.
+  if (this->GenerateFineToCoarseMap)
+  {
+    this->FineToCoarseMap = vtkSmartPointer<vtkIdTypeArray>::New();
+    this->FineToCoarseMap->SetNumberOfValues(n);
+    vtkIdType* map = this->FineToCoarseMap->GetPointer(0);
+    if (static_cast<vtkIdType>(entries.size()) != n)
+    {
+      std::fill(map, map + n, vtkIdType(-1)); // (none in a valid O-buffer: see above)
+    }
+    vtkSMPTools::For(0, groups, [&](vtkIdType g0, vtkIdType g1) {
+      for (vtkIdType g = g0; g < g1; ++g)
+      {
+        const size_t s = groupStart[static_cast<size_t>(g)], e = groupStart[static_cast<size_t>(g) + 1];
+        const bool split = firstOut[static_cast<size_t>(g) + 1] - firstOut[static_cast<size_t>(g)] > 1;
+        const Vec3 first = split ? normalOf(entries[s].Id) : Vec3::Zero();
+        for (size_t k = s; k < e; ++k)
+        {
+          map[entries[k].Id] = firstOut[static_cast<size_t>(g)] + (split ? sheetOf(first, entries[k].Id) : 0);
+        }
+      }
+    });
+  }
   if (!builder->Finalize(output))
   {
+    this->FineToCoarseMap = nullptr;
     return 0;
   }
   // Field data that describes the samples rather than the grid (source names, ...).
@@ -455,4 +484,5 @@ void vtkCoarsenOBuffer::PrintSelf(ostream& os, vtkIndent indent)
      << "\n";
   os << indent << "GradientMagnitudeArrayName: "
      << (this->GradientMagnitudeArrayName ? this->GradientMagnitudeArrayName : "(none)") << "\n";
+  os << indent << "GenerateFineToCoarseMap: " << this->GenerateFineToCoarseMap << "\n";
 }

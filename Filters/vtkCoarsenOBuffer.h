@@ -33,17 +33,21 @@
  * positions). Samples are in the render form's order; the output is the same on any number of
  * threads. Field data that is not O-buffer structure (SourceNames, ...) is passed on.
  *
- * For volumes the averaging comes before classification (the mapper classifies the coarse
- * scalars), so a structure a few voxels thin, averaged with the air around it, can fall under
- * a transfer function's threshold; vtkOBufferVolumeMapper therefore coarsens surfaces only for
- * its level of detail (LevelOfDetailCellPixels), building the levels with this filter. The
- * filter is public so that a pipeline can store or inspect them.
+ * A volume's scalars averaged before they are classified lose a structure a few voxels thin
+ * against the air around it (the mean falls under a transfer function's threshold). With
+ * GenerateFineToCoarseMap, the filter also says which coarse sample each input sample went
+ * into, so that vtkOBufferVolumeMapper's level of detail classifies the input's samples first
+ * and combines their colours and opacities (classification before averaging). The filter is
+ * public so that a pipeline can store or inspect the levels.
  */
 #ifndef vtkCoarsenOBuffer_h
 #define vtkCoarsenOBuffer_h
 
 #include "vtkOBufferAlgorithm.h"
 #include "vtkOBufferFiltersModule.h" // for export macro
+#include "vtkSmartPointer.h"           // for the map
+
+class vtkIdTypeArray;
 
 class VTKOBUFFERFILTERS_EXPORT vtkCoarsenOBuffer : public vtkOBufferAlgorithm
 {
@@ -73,6 +77,18 @@ public:
   vtkGetStringMacro(SourceArrayName);
   ///@}
 
+  ///@{
+  /// Whether RequestData keeps the map from input samples to output samples (8 bytes an input
+  /// sample). Default off.
+  vtkSetMacro(GenerateFineToCoarseMap, bool);
+  vtkGetMacro(GenerateFineToCoarseMap, bool);
+  vtkBooleanMacro(GenerateFineToCoarseMap, bool);
+  ///@}
+
+  /// With GenerateFineToCoarseMap, after an update: for each input sample (in the input's
+  /// order), the output sample it went into; null otherwise.
+  vtkIdTypeArray* GetFineToCoarseMap() { return this->FineToCoarseMap; }
+
 protected:
   vtkCoarsenOBuffer();
   ~vtkCoarsenOBuffer() override;
@@ -82,6 +98,8 @@ protected:
   int Levels = 1;
   char* SourceArrayName = nullptr;
   char* GradientMagnitudeArrayName = nullptr;
+  bool GenerateFineToCoarseMap = false;
+  vtkSmartPointer<vtkIdTypeArray> FineToCoarseMap;
 
 private:
   vtkCoarsenOBuffer(const vtkCoarsenOBuffer&) = delete;

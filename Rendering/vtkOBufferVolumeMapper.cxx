@@ -123,6 +123,15 @@ struct vtkOBufferVolumeMapper::Level
   bool ClassifiedEveryBrick = false;
   obuffer::SplatMaterial Materials[MaximumComponents];
   int MaterialsUsed = 1; // 1 + the largest material index of a sample
+  // How many times Classify has run on this level (what a coarse level combined, below).
+  std::uint64_t Classifications = 0;
+  // A coarse level: the input's samples that went into each of its samples (vtkCoarsenOBuffer's
+  // map, inverted: sample j's are Children[ChildStart[j] .. ChildStart[j + 1])). Its volume
+  // samples take the colour and opacity combined from theirs (CombineVolumeSamples), classified
+  // at the input's resolution, and the Classifications of both levels that it did so from.
+  std::vector<vtkIdType> ChildStart;
+  obuffer::BulkVector<vtkIdType> Children;
+  std::uint64_t CombinedFrom[2] = { 0, 0 };
 };
 
 struct vtkOBufferVolumeMapper::Internals
@@ -385,7 +394,7 @@ void vtkOBufferVolumeMapper::PrepareLevel(Level& in)
   in.ClassifiedTime = 0; // classify again
 }
 
-void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property)
+void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property, bool everyBrick)
 {
   vtkMTimeType time = property->GetMTime();
   for (int c = 0; c < MaximumComponents; ++c)
@@ -398,7 +407,6 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property)
   {
     sameSurfaces = sameSurfaces && in.ClassifiedSurface[c] == this->SurfaceComponent[c];
   }
-  const bool everyBrick = !this->SkipTransparentBricks;
   if (in.ClassifiedProperty == property && time <= in.ClassifiedTime && in.ClassifiedTime > 0 &&
     sameSurfaces && (in.ClassifiedEveryBrick || !everyBrick))
   {
@@ -541,6 +549,82 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property)
   in.ClassifiedProperty = property;
   in.ClassifiedTime = time;
   in.ClassifiedEveryBrick = everyBrick;
+  ++in.Classifications;
+}
+
+void vtkOBufferVolumeMapper::CombineVolumeSamples(Level& coarse, const Level& fine)
+{
+  if (coarse.CombinedFrom[0] == coarse.Classifications &&
+    coarse.CombinedFrom[1] == fine.Classifications)
+  {
+    return;
+  }
+  // The input's samples of a coarse cell, with their opacities a for the input's cell length
+  // h, are an extinction of -ln(1 - a) / h each over their cells; spread over the N input
+  // cells of the coarse cell (empty ones are air) and taken over its length H, that gives
+  // 1 - prod(1 - a)^(H / (h N)). Colours and normals are the opacity-weighted means.
+  vtkOBuffer* ob = coarse.OBuffer;
+  const int dimension = ob->GetDimension();
+  const double cellsPerCoarseCell = std::pow(ob->GetSpacing()[0] / fine.OBuffer->GetSpacing()[0], dimension);
+  const double exponent = CellLength(ob) / (CellLength(fine.OBuffer) * cellsPerCoarseCell);
+  const vtkIdType nb = ob->GetNumberOfBricks();
+  const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
+  constexpr double scale = obuffer::SplatSample::NormalScale;
+  vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
+    for (vtkIdType b = b0; b < b1; ++b)
+    {
+      std::int64_t visible = starts[b];
+      for (vtkIdType j = starts[b]; j < starts[b + 1]; ++j)
+      {
+        obuffer::SplatSample& sample = coarse.Samples[static_cast<size_t>(j)];
+        if (!this->SurfaceComponent[sample.Material])
+        {
+          double transmitted = 1.0, weight = 0.0, rgb[3] = { 0, 0, 0 }, normal[3] = { 0, 0, 0 };
+          for (vtkIdType k = coarse.ChildStart[static_cast<size_t>(j)];
+               k < coarse.ChildStart[static_cast<size_t>(j) + 1]; ++k)
+          {
+            const obuffer::SplatSample& child =
+              fine.Samples[static_cast<size_t>(coarse.Children[static_cast<size_t>(k)])];
+            const double a = child.Opacity;
+            if (!(a > 0.0))
+            {
+              continue;
+            }
+            transmitted *= 1.0 - a;
+            weight += a;
+            for (int c = 0; c < 3; ++c)
+            {
+              rgb[c] += a * child.Color[c];
+              normal[c] += a * child.Normal[c];
+            }
+          }
+          sample.Opacity =
+            weight > 0.0 ? static_cast<float>(1.0 - std::pow(transmitted, exponent)) : 0.0f;
+          if (weight > 0.0)
+          {
+            const double length =
+              std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+            for (int c = 0; c < 3; ++c)
+            {
+              sample.Color[c] = static_cast<std::uint8_t>(std::lround(rgb[c] / weight));
+              if (length > 0.0)
+              {
+                sample.Normal[c] = static_cast<std::int16_t>(std::lround(normal[c] / length * scale));
+              }
+            }
+          }
+        }
+        if (sample.Opacity > 0.0f)
+        {
+          coarse.VisibleOffsets[static_cast<size_t>(visible++)] =
+            static_cast<std::uint32_t>(j - starts[b]);
+        }
+      }
+      coarse.VisibleEnds[static_cast<size_t>(b)] = visible;
+    }
+  });
+  coarse.CombinedFrom[0] = coarse.Classifications;
+  coarse.CombinedFrom[1] = fine.Classifications;
 }
 
 vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::SplatCamera& view)
@@ -551,16 +635,6 @@ vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::S
   if (!this->LevelOfDetail || fine.OBuffer->GetNumberOfSamples() == 0)
   {
     return fine;
-  }
-  // Surfaces only: a volume's coarse level averages its scalars before they are classified,
-  // so thin structures (a few voxels across, against air) fall under the transfer function's
-  // threshold and break up into stripes; volumes stay at full resolution.
-  for (int c = 0; c < fine.MaterialsUsed; ++c)
-  {
-    if (!this->SurfaceComponent[c])
-    {
-      return fine;
-    }
   }
   // The projected size of an input cell where it is largest: at the corner of the samples'
   // bounds nearest to the eye (clip w is affine, so its minimum over the box is at a corner).
@@ -607,10 +681,41 @@ vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::S
     coarsen->SetLevels(wanted);
     coarsen->SetSourceArrayName(this->SourceArrayName);
     coarsen->SetGradientMagnitudeArrayName(this->GradientMagnitudeArrayName);
+    coarsen->GenerateFineToCoarseMapOn();
     coarsen->Update();
     coarse.reset(new Level);
     coarse->OBuffer = coarsen->GetOutput();
     this->PrepareLevel(*coarse);
+    // The map inverted (a counting sort of the input's samples by their coarse sample), for
+    // CombineVolumeSamples.
+    vtkIdTypeArray* map = coarsen->GetFineToCoarseMap();
+    const vtkIdType n = coarse->OBuffer->GetNumberOfSamples();
+    if (map && n > 0)
+    {
+      const vtkIdType* to = map->GetPointer(0);
+      const vtkIdType fineCount = map->GetNumberOfValues();
+      coarse->ChildStart.assign(static_cast<size_t>(n) + 1, 0);
+      for (vtkIdType i = 0; i < fineCount; ++i)
+      {
+        if (to[i] >= 0)
+        {
+          ++coarse->ChildStart[static_cast<size_t>(to[i]) + 1];
+        }
+      }
+      for (vtkIdType j = 0; j < n; ++j)
+      {
+        coarse->ChildStart[static_cast<size_t>(j) + 1] += coarse->ChildStart[static_cast<size_t>(j)];
+      }
+      coarse->Children.resize(static_cast<size_t>(coarse->ChildStart.back()));
+      std::vector<vtkIdType> next(coarse->ChildStart.begin(), coarse->ChildStart.end() - 1);
+      for (vtkIdType i = 0; i < fineCount; ++i)
+      {
+        if (to[i] >= 0)
+        {
+          coarse->Children[static_cast<size_t>(next[static_cast<size_t>(to[i])]++)] = i;
+        }
+      }
+    }
   }
   if (coarse->OBuffer->GetNumberOfSamples() == 0)
   {
@@ -706,7 +811,18 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   }
 
   Level& level = this->LevelFor(view);
-  this->Classify(level, property);
+  Level& fine = *in.Levels[0];
+  const bool combine = &level != &fine && !level.ChildStart.empty() &&
+    std::any_of(this->SurfaceComponent, this->SurfaceComponent + level.MaterialsUsed,
+      [](bool surface) { return !surface; });
+  // A coarse level with volume samples: every record of both levels is classified (the
+  // combination reads the input's records, and it writes its own level's visible lists).
+  this->Classify(level, property, combine || !this->SkipTransparentBricks);
+  if (combine)
+  {
+    this->Classify(fine, property, true);
+    this->CombineVolumeSamples(level, fine);
+  }
   vtkOBuffer* ob = level.OBuffer;
   obuffer::SplatInput input;
   ob->GetGrid(input.BaseGrid);

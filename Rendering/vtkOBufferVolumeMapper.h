@@ -139,9 +139,12 @@ public:
    * level's cells are under 1.25 pixels where they are largest: a surface then puts about two
    * samples or more on each pixel (more where it is seen at an angle), of which the pixel shows
    * the nearest, so the others cost time and add nothing. Set it to 1 to coarsen only below
-   * half a pixel. Only O-buffers whose components are all surfaces (SetSurfaceComponent) are
-   * coarsened: a volume's coarse level averages scalars before classification, and thin
-   * structures then fall under the transfer function's threshold. Default on.
+   * half a pixel. A coarse level's volume samples are not classified by their averaged scalars
+   * (a structure a few voxels thin, averaged with the air around it, would fall under the
+   * transfer function's threshold): the input's samples are classified, and each coarse
+   * sample takes their combined opacity (the same extinction spread over the coarse cell) and
+   * their opacity-weighted colour and normal, again after each edit of the transfer
+   * functions. Default on.
    */
   vtkSetMacro(LevelOfDetail, bool);
   vtkGetMacro(LevelOfDetail, bool);
@@ -193,8 +196,12 @@ protected:
   void PrepareLevel(Level& level);
   /// The level of detail for this view (building it when needed); sets LastLevel.
   Level& LevelFor(const obuffer::SplatCamera& view);
-  /// Classify a level's samples and bricks for the volume's property, when it changed.
-  void Classify(Level& level, vtkVolumeProperty* property);
+  /// Classify a level's samples and bricks for the volume's property, when it changed (or
+  /// when the records of transparent bricks are wanted too, everyBrick, and were not).
+  void Classify(Level& level, vtkVolumeProperty* property, bool everyBrick);
+  /// A coarse level's volume samples from the classified samples of the input that went into
+  /// them (classification before averaging), and its lists of visible samples.
+  void CombineVolumeSamples(Level& coarse, const Level& fine);
   static constexpr int MaximumLevelOfDetail = 4;
 
   bool UseLookupTableWarping = true;

@@ -500,7 +500,7 @@ TEST(SplatMapperStability, MergeOrderDoesNotChangeTheImage)
 // the level whose cells are at most LevelOfDetailCellPixels (2.5) pixels, level 2 (1.67
 // pixels), with a quarter of the warping or less and the same picture; with the eye inside
 // the bounds, with LevelOfDetail off, and for a new input the level follows the rule again; a
-// volume keeps its full resolution.
+// volume is coarsened by the same rule.
 TEST(SplatMapperStability, LevelOfDetailWhereSamplesCrowdThePixels)
 {
   auto sphereAt = [](int resolution) {
@@ -554,18 +554,104 @@ TEST(SplatMapperStability, LevelOfDetailWhereSamplesCrowdThePixels)
   EXPECT_EQ(scene.Mapper->GetLastLevel(), 1);
   EXPECT_GT(Psnr(second, full), 25.0);
 
-  // A volume is never coarsened (its coarse level would average scalars before they are
-  // classified): the ball's cells at 0.27 pixels (parallel scale 300) stay at level 0; the
-  // same samples drawn as a surface are coarsened.
+  // A volume is coarsened by the same rule: the ball's cells at 0.27 pixels (parallel scale
+  // 300) give level 3 (2.13 pixels), with the picture of the input's samples.
   Scene volume(Ball());
   volume.View(d, 200.0, true);
   volume.Renderer->GetActiveCamera()->SetParallelScale(300.0);
-  volume.Render();
-  EXPECT_EQ(volume.Mapper->GetLastLevel(), 0);
-  EXPECT_GT(volume.Mapper->GetLastSamplesSplatted(), 0);
-  volume.Mapper->SetSurfaceComponent(0, true);
-  volume.Render();
+  const auto volumeCoarse = volume.Render();
   EXPECT_EQ(volume.Mapper->GetLastLevel(), 3);
+  EXPECT_GT(volume.Mapper->GetLastSamplesSplatted(), 0);
+  volume.Mapper->LevelOfDetailOff();
+  const auto volumeFull = volume.Render();
+  EXPECT_EQ(volume.Mapper->GetLastLevel(), 0);
+  EXPECT_GT(Psnr(volumeCoarse, volumeFull), 30.0);
+  EXPECT_NEAR(Coverage(volumeCoarse), Coverage(volumeFull), 0.1 * Coverage(volumeFull));
+  EXPECT_TRUE(AllFinite(volumeCoarse));
+}
+
+namespace
+{
+/// A spherical shell one voxel thick (|r - 20| < 0.5, scalar 100) in air (scalar 0, every
+/// voxel a sample, as a CT converted without dropping any), 48^3 points of spacing 1.
+vtkSmartPointer<vtkOBuffer> Shell()
+{
+  const int n = 48;
+  vtkNew<vtkOBufferBuilder> builder;
+  const double origin[3] = { -23.5, -23.5, -23.5 };
+  const double spacing[3] = { 1, 1, 1 };
+  const int dims[3] = { n, n, n };
+  builder->SetGrid(origin, spacing, dims, 3, 8);
+  vtkNew<vtkFloatArray> density;
+  density->SetName("Density");
+  for (int k = 0; k < n; ++k)
+  {
+    for (int j = 0; j < n; ++j)
+    {
+      for (int i = 0; i < n; ++i)
+      {
+        const double x[3] = { origin[0] + i, origin[1] + j, origin[2] + k };
+        const double r = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+        const int ijk[3] = { i, j, k };
+        const double zero[3] = { 0, 0, 0 };
+        const vtkIdType id = builder->InsertNextSample(ijk, zero);
+        density->InsertValue(id, std::fabs(r - 20.0) < 0.5 ? 100.0f : 0.0f);
+      }
+    }
+  }
+  builder->GetSampleData()->SetScalars(density);
+  auto ob = vtkSmartPointer<vtkOBuffer>::New();
+  EXPECT_TRUE(builder->Finalize(ob));
+  return ob;
+}
+} // namespace
+
+// A volume's coarse level classifies before it averages: the one-voxel shell, whose scalars
+// averaged over a coarse cell of 4^3 voxels (level 2) fall far under the transfer function's
+// threshold (opacity 0 below 60), covers as much of the image at level 2 as at full
+// resolution, in the same colours; after an edit of the transfer functions the coarse level
+// follows it.
+TEST(SplatMapperStability, VolumeLevelOfDetailClassifiesBeforeAveraging)
+{
+  Scene scene(Shell());
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(0.0, 1.0, 1.0, 1.0);
+  color->AddRGBPoint(100.0, 1.0, 0.6, 0.2);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(60.0, 0.0);
+  opacity->AddPoint(100.0, 0.5);
+  scene.Property->SetColor(color);
+  scene.Property->SetScalarOpacity(opacity);
+  const double d[3] = { 0.3, 0.5, 0.81 };
+  scene.View(d, 200.0, true);
+  // 160 pixels over 2 x 130 units: cells of 0.62 pixels, level 2 (2.46 pixels).
+  scene.Renderer->GetActiveCamera()->SetParallelScale(130.0);
+  const auto coarse = scene.Render();
+  ASSERT_EQ(scene.Mapper->GetLastLevel(), 2);
+  scene.Mapper->LevelOfDetailOff();
+  const auto full = scene.Render();
+  ASSERT_EQ(scene.Mapper->GetLastLevel(), 0);
+  ASSERT_GT(Coverage(full), 0.005);
+  // (Averaged scalars leave nothing: coverage 0, PSNR 21 dB. The coarse level covers about a
+  // fifth more: its extinction, spread over larger cells, saturates less where the shell is
+  // seen edge-on.)
+  EXPECT_NEAR(Coverage(coarse), Coverage(full), 0.25 * Coverage(full));
+  EXPECT_GT(Psnr(coarse, full), 30.0);
+  EXPECT_TRUE(AllFinite(coarse));
+
+  // An edit: the shell transparent, then back; the coarse level follows each.
+  scene.Mapper->LevelOfDetailOn();
+  opacity->RemoveAllPoints();
+  opacity->AddPoint(0.0, 0.0);
+  opacity->AddPoint(100.0, 0.0);
+  const auto hidden = scene.Render();
+  EXPECT_EQ(scene.Mapper->GetLastLevel(), 2);
+  EXPECT_EQ(Coverage(hidden), 0.0);
+  opacity->RemoveAllPoints();
+  opacity->AddPoint(60.0, 0.0);
+  opacity->AddPoint(100.0, 0.5);
+  const auto again = scene.Render();
+  EXPECT_EQ(again, coarse);
 }
 
 namespace
