@@ -1468,9 +1468,10 @@
         <Documentation>
           When the O-buffer's cells project to less than a pixel, render a coarser level of it
           (Coarsen O-Buffer, built when first needed): a surface with several samples per
-          pixel shows only the nearest of them, so the others cost time and add nothing.
-          Only O-buffers whose components are all surfaces are coarsened (a volume's coarse
-          level averages its scalars before classification, and thin structures would break up).
+          pixel shows only the nearest of them, so the others cost time and add nothing. A
+          volume's coarse samples take the colour and opacity of the full-resolution samples
+          they gather, classified first and then combined (averaging the scalars first would
+          lose structures a few voxels thin), again after each transfer-function edit.
         </Documentation>
       </IntVectorProperty>
 

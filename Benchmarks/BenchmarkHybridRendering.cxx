@@ -36,6 +36,9 @@
  *                  moved by 0.01) and once without. Ours and vtkFixedPointVolumeRayCastMapper
  *                  (default sample distance), each in turns; "paired_ratio" is the median over
  *                  the views of edited / unedited frame, the cost of an edit.
+ *  8 ct_far:       the CT of case 1 from afar (zoom 0.5: cells of about half a pixel): ours
+ *                  with its level of detail (the default) and at full resolution, in turns;
+ *                  FixedPoint (default sample distance) on the same views.
  */
 #include "vtkActor.h"
 #include "vtkCamera.h"
@@ -101,6 +104,7 @@ struct Scene
   vtkNew<vtkRenderWindow> Window;
   vtkNew<vtkRenderer> Renderer;
   double Bounds[6];
+  double Zoom = 1.3; // of the camera after ResetCamera: the scene fills most of the frame
   Scene(const double bounds[6], bool depthPeeling)
   {
     std::copy(bounds, bounds + 6, this->Bounds);
@@ -128,7 +132,7 @@ struct Scene
     c->Azimuth(view * 360.0 / Views);
     c->OrthogonalizeViewUp();
     this->Renderer->ResetCamera(this->Bounds);
-    c->Zoom(1.3);
+    c->Zoom(this->Zoom);
   }
   vtkSmartPointer<vtkUnsignedCharArray> Pixels() { return obuffer_scene::Pixels(this->Window); }
 };
@@ -660,6 +664,32 @@ int main(int argc, char* argv[])
     obuffer_scene::AddFixedPoint(fp.Renderer, ct, theirs, 1.0);
     std::vector<Timing> f = editedInTurns(fp, theirs, "fixed_point", nullptr);
     c.Methods = { o[0], o[1], f[0], f[1] };
+    cases.push_back(c);
+  }
+
+  if (wanted(8))
+  {
+    std::cerr << "case 8: the CT from afar, level of detail\n";
+    Case c{ "ct_far", "obuffer_splats_full_resolution",
+      "cranium CT of case 1 at zoom 0.5 (cells about 0.5 pixels); the level of detail (volume "
+      "samples classified, then combined) against every sample" };
+    c.Samples = ctObuffer->GetNumberOfSamples();
+    Ours ours(bounds, ctObuffer, ctProperty, {});
+    ours.View.Zoom = 0.5;
+    auto lod = ours.InTurns("obuffer_splats", "obuffer_splats_full_resolution",
+      [&](bool on) { ours.Mapper->SetLevelOfDetail(on); });
+    Scene fp(bounds, false);
+    fp.Zoom = 0.5;
+    fixedPoint(fp, 1.0);
+    Timing fpTiming = Orbit("fixed_point", fp);
+    lod.first.PsnrToReference = Psnr(lod.first.FirstView, lod.second.FirstView);
+    std::ostringstream extra;
+    extra << ", \"psnr_to_fixed_point_db\": " << Psnr(lod.first.FirstView, fpTiming.FirstView);
+    lod.first.Extra += extra.str();
+    std::ostringstream full;
+    full << ", \"psnr_to_fixed_point_db\": " << Psnr(lod.second.FirstView, fpTiming.FirstView);
+    lod.second.Extra += full.str();
+    c.Methods = { lod.first, lod.second, fpTiming };
     cases.push_back(c);
   }
 

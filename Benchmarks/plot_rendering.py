@@ -6,8 +6,9 @@
 
 reads OUT_DIR/rendering.json (or the JSON given) and writes into OUT_DIR:
   rendering.png       frame time (median over the orbit) against image error (PSNR against the
-                      case's reference, higher is better) for every method of cases 1-3, and the
-                      frame times of cases 4-6 as bars
+                      case's reference, higher is better) for every method of cases 1-3 and 8
+                      (8: the level of detail against full resolution), and the frame times of
+                      cases 4-7 as bars
   rendering_table.md  the numbers as Markdown tables, with the ratios the issue asks for
 Every number comes from the JSON.
 """
@@ -36,8 +37,8 @@ def method(case, name):
 
 fig, axes = plt.subplots(1, 2, figsize=(13, 5))
 ax = axes[0]
-markers = {"ct": "o", "ct_bone": "s", "ct_bone_translucent": "^"}
-for name in ("ct", "ct_bone", "ct_bone_translucent"):
+markers = {"ct": "o", "ct_bone": "s", "ct_bone_translucent": "^", "ct_far": "D"}
+for name in ("ct", "ct_bone", "ct_bone_translucent", "ct_far"):
     if name not in cases:
         continue
     for m in cases[name]["methods"]:
@@ -55,7 +56,7 @@ for name in ("ct", "ct_bone", "ct_bone_translucent"):
 ax.set_xscale("log")
 ax.set_xlabel("median frame time over the orbit (ms, log)")
 ax.set_ylabel("PSNR against the case's reference (dB)")
-ax.set_title("Cases 1-3: time against error (blue: ours, red: VTK)\n"
+ax.set_title("Cases 1-3 and 8: time against error (blue: ours, red: VTK)\n"
              "dotted: the references' own times")
 ax.grid(True, which="both", alpha=0.3)
 
@@ -150,6 +151,12 @@ lines.append("| (7) the same, FixedPoint | %s | |"
 lines.append("| (7) ours / FixedPoint, frames after an edit | %s | |"
              % ratio(method(edited, "obuffer_splats_edited"), method(edited, "fixed_point_edited"),
                    paired=False))
+far, farFull = method("ct_far", "obuffer_splats"), method("ct_far", "obuffer_splats_full_resolution")
+lines.append("| (8) CT from afar: full resolution / level of detail %s (PSNR %s dB to full resolution) | %s | |"
+             % (far.get("level", "?") if far else "?",
+                "%.1f" % far["psnr_db"] if far and "psnr_db" in far else "n/a", ratio(farFull, far)))
+lines.append("| (8) CT from afar: ours (level of detail) / FixedPoint | %s | |"
+             % ratio(far, method("ct_far", "fixed_point"), paired=False))
 with open(os.path.join(out, "rendering_table.md"), "w") as f:
     f.write("\n".join(lines) + "\n")
 print("wrote %s and %s" % (os.path.join(out, "rendering.png"), os.path.join(out, "rendering_table.md")))
