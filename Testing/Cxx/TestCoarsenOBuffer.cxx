@@ -11,6 +11,7 @@
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkImageDataToOBuffer.h"
+#include "vtkIdTypeArray.h"
 #include "vtkIntArray.h"
 #include "vtkMath.h"
 #include "vtkNew.h"
@@ -45,14 +46,15 @@ namespace
 struct Coarsened
 {
   vtkSmartPointer<vtkOBuffer> Output;
+  vtkSmartPointer<vtkIdTypeArray> Map; // with `map`: the input-to-output map, else null
   int Errors = 0;
   int Warnings = 0;
   std::string AllErrors;
   std::string LastWarning;
 };
 
-/// Run the filter on `input`, recording its errors and warnings.
-Coarsened Coarsen(vtkDataObject* input, int levels = 1)
+/// Run the filter on `input`, recording its errors and warnings (and its map, with `map`).
+Coarsened Coarsen(vtkDataObject* input, int levels = 1, bool map = false)
 {
   vtkNew<vtkCoarsenOBuffer> coarsen;
   vtkNew<obuffer_test::ErrorObserver> observer;
@@ -60,10 +62,13 @@ Coarsened Coarsen(vtkDataObject* input, int levels = 1)
   observer->Watch(coarsen->GetExecutive());
   coarsen->SetInputData(input);
   coarsen->SetLevels(levels);
+  coarsen->SetGenerateFineToCoarseMap(map);
   coarsen->Update();
   Coarsened c;
   c.Output = vtkSmartPointer<vtkOBuffer>::New();
   c.Output->ShallowCopy(coarsen->GetOutput());
+  c.Map = coarsen->GetFineToCoarseMap();
+  EXPECT_EQ(c.Map != nullptr, map && c.Output->GetNumberOfSamples() > 0);
   c.Errors = observer->Errors;
   c.Warnings = observer->Warnings;
   c.AllErrors = observer->AllErrors;
@@ -538,9 +543,23 @@ TEST(CoarsenOBuffer, SourcesAndMeansMatchABruteForceGrouping)
   vtkNew<vtkOBuffer> fine;
   ASSERT_TRUE(builder->Finalize(fine));
 
-  const Coarsened c = Coarsen(fine, 1);
+  const Coarsened c = Coarsen(fine, 1, true);
   ASSERT_EQ(c.Errors, 0) << c.AllErrors;
   vtkOBuffer* out = c.Output;
+  // The map sends every input sample to the output sample of its cell and source.
+  ASSERT_EQ(c.Map->GetNumberOfValues(), fine->GetNumberOfSamples());
+  for (vtkIdType s = 0; s < fine->GetNumberOfSamples(); ++s)
+  {
+    const vtkIdType t = c.Map->GetValue(s);
+    ASSERT_GE(t, 0);
+    ASSERT_LT(t, out->GetNumberOfSamples());
+    ASSERT_EQ(GridPointOf(out, t),
+      NearestGridPoint(PositionOf(fine, s), out->GetOrigin(), out->GetSpacing(), out->GetDimensions()))
+      << s;
+    ASSERT_EQ(out->GetPointData()->GetArray("SourceId")->GetComponent(t, 0),
+      fine->GetPointData()->GetArray("SourceId")->GetComponent(s, 0))
+      << s;
+  }
   struct Group
   {
     Point Sum{ { 0.0, 0.0, 0.0 } };
@@ -629,10 +648,22 @@ TEST(CoarsenOBuffer, BothSheetsOfAThinSlabAreKept)
   ASSERT_TRUE(builder->Finalize(fine));
   ASSERT_NE(fine->GetPointData()->GetNormals(), nullptr);
 
-  const Coarsened c = Coarsen(fine, 1);
+  const Coarsened c = Coarsen(fine, 1, true);
   ASSERT_EQ(c.Errors, 0) << c.AllErrors;
   vtkOBuffer* out = c.Output;
   ASSERT_EQ(out->GetSpacing()[0], coarse);
+  // The map sends every input sample to the output sample of its cell and its own sheet.
+  for (vtkIdType s = 0; s < fine->GetNumberOfSamples(); ++s)
+  {
+    const vtkIdType t = c.Map->GetValue(s);
+    ASSERT_EQ(GridPointOf(out, t),
+      NearestGridPoint(PositionOf(fine, s), out->GetOrigin(), out->GetSpacing(), out->GetDimensions()))
+      << s;
+    ASSERT_GT(vtkMath::Dot(out->GetPointData()->GetNormals()->GetTuple3(t),
+                fine->GetPointData()->GetNormals()->GetTuple3(s)),
+      0.999)
+      << s;
+  }
   // Expected: the (coarse cell, plane) pairs of the input samples.
   vtkDataArray* inNormals = fine->GetPointData()->GetNormals();
   std::set<std::tuple<Cell, int>> expected;

@@ -613,19 +613,23 @@ vtkSmartPointer<vtkOBuffer> Shell()
 // follows it.
 TEST(SplatMapperStability, VolumeLevelOfDetailClassifiesBeforeAveraging)
 {
-  Scene scene(Shell());
+  auto ob = Shell();
   vtkNew<vtkColorTransferFunction> color;
   color->AddRGBPoint(0.0, 1.0, 1.0, 1.0);
   color->AddRGBPoint(100.0, 1.0, 0.6, 0.2);
   vtkNew<vtkPiecewiseFunction> opacity;
   opacity->AddPoint(60.0, 0.0);
   opacity->AddPoint(100.0, 0.5);
-  scene.Property->SetColor(color);
-  scene.Property->SetScalarOpacity(opacity);
-  const double d[3] = { 0.3, 0.5, 0.81 };
-  scene.View(d, 200.0, true);
-  // 160 pixels over 2 x 130 units: cells of 0.62 pixels, level 2 (2.46 pixels).
-  scene.Renderer->GetActiveCamera()->SetParallelScale(130.0);
+  auto setUp = [&](Scene& scene) {
+    scene.Property->SetColor(color);
+    scene.Property->SetScalarOpacity(opacity);
+    const double d[3] = { 0.3, 0.5, 0.81 };
+    scene.View(d, 200.0, true);
+    // 160 pixels over 2 x 130 units: cells of 0.62 pixels, level 2 (2.46 pixels).
+    scene.Renderer->GetActiveCamera()->SetParallelScale(130.0);
+  };
+  Scene scene(ob);
+  setUp(scene);
   const auto coarse = scene.Render();
   ASSERT_EQ(scene.Mapper->GetLastLevel(), 2);
   scene.Mapper->LevelOfDetailOff();
@@ -652,6 +656,16 @@ TEST(SplatMapperStability, VolumeLevelOfDetailClassifiesBeforeAveraging)
   opacity->AddPoint(100.0, 0.5);
   const auto again = scene.Render();
   EXPECT_EQ(again, coarse);
+
+  // The same image on one thread, the level built afresh there.
+  std::vector<float> one;
+  vtkSMPTools::LocalScope(vtkSMPTools::Config{ 1 }, [&]() {
+    Scene single(ob);
+    setUp(single);
+    one = single.Render();
+    EXPECT_EQ(single.Mapper->GetLastLevel(), 2);
+  });
+  EXPECT_EQ(one, coarse);
 }
 
 namespace
