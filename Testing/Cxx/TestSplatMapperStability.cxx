@@ -30,13 +30,14 @@
 
 #include <array>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 namespace
 {
-/// A ball of density falling off from the centre, one sample per grid point (zero offsets),
-/// 48^3 points of spacing 1 centred at the origin; density 0 outside radius 20.
-vtkSmartPointer<vtkOBuffer> Ball()
+/// One sample per grid point (zero offsets), 48^3 points of spacing 1 centred at the origin,
+/// with the scalar "Density" = density(x, r) at x, r = |x|; where it is NaN, no sample.
+vtkSmartPointer<vtkOBuffer> Volume(const std::function<double(const double*, double)>& density)
 {
   const int n = 48;
   vtkNew<vtkOBufferBuilder> builder;
@@ -44,8 +45,8 @@ vtkSmartPointer<vtkOBuffer> Ball()
   const double spacing[3] = { 1, 1, 1 };
   const int dims[3] = { n, n, n };
   builder->SetGrid(origin, spacing, dims, 3, 8);
-  vtkNew<vtkFloatArray> density;
-  density->SetName("Density");
+  vtkNew<vtkFloatArray> values;
+  values->SetName("Density");
   for (int k = 0; k < n; ++k)
   {
     for (int j = 0; j < n; ++j)
@@ -53,24 +54,38 @@ vtkSmartPointer<vtkOBuffer> Ball()
       for (int i = 0; i < n; ++i)
       {
         const double x[3] = { origin[0] + i, origin[1] + j, origin[2] + k };
-        const double r = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-        if (r > 20.0)
+        const double v = density(x, std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]));
+        if (std::isnan(v))
         {
           continue;
         }
         const int ijk[3] = { i, j, k };
         const double zero[3] = { 0, 0, 0 };
-        const vtkIdType id = builder->InsertNextSample(ijk, zero);
-        // An off-centre bright blob makes the views along opposite axes differ.
-        const double blob = std::exp(-((x[0] - 8) * (x[0] - 8) + x[1] * x[1] + x[2] * x[2]) / 30.0);
-        density->InsertValue(id, static_cast<float>(1.0 - r / 20.0 + 2.0 * blob));
+        values->InsertValue(builder->InsertNextSample(ijk, zero), static_cast<float>(v));
       }
     }
   }
-  builder->GetSampleData()->SetScalars(density);
+  builder->GetSampleData()->SetScalars(values);
   auto ob = vtkSmartPointer<vtkOBuffer>::New();
   EXPECT_TRUE(builder->Finalize(ob));
   return ob;
+}
+
+/// A ball of density falling off from the centre, none outside radius 20.
+vtkSmartPointer<vtkOBuffer> Ball()
+{
+  return Volume([](const double* x, double r) {
+    // An off-centre bright blob makes the views along opposite axes differ.
+    const double blob = std::exp(-((x[0] - 8) * (x[0] - 8) + x[1] * x[1] + x[2] * x[2]) / 30.0);
+    return r > 20.0 ? std::nan("") : 1.0 - r / 20.0 + 2.0 * blob;
+  });
+}
+
+/// A spherical shell one voxel thick (|r - 20| < 0.5, scalar 100) in air (scalar 0, every
+/// voxel a sample, as a CT converted without dropping any).
+vtkSmartPointer<vtkOBuffer> Shell()
+{
+  return Volume([](const double*, double r) { return std::fabs(r - 20.0) < 0.5 ? 100.0 : 0.0; });
 }
 
 struct Scene
@@ -569,42 +584,6 @@ TEST(SplatMapperStability, LevelOfDetailWhereSamplesCrowdThePixels)
   EXPECT_NEAR(Coverage(volumeCoarse), Coverage(volumeFull), 0.1 * Coverage(volumeFull));
   EXPECT_TRUE(AllFinite(volumeCoarse));
 }
-
-namespace
-{
-/// A spherical shell one voxel thick (|r - 20| < 0.5, scalar 100) in air (scalar 0, every
-/// voxel a sample, as a CT converted without dropping any), 48^3 points of spacing 1.
-vtkSmartPointer<vtkOBuffer> Shell()
-{
-  const int n = 48;
-  vtkNew<vtkOBufferBuilder> builder;
-  const double origin[3] = { -23.5, -23.5, -23.5 };
-  const double spacing[3] = { 1, 1, 1 };
-  const int dims[3] = { n, n, n };
-  builder->SetGrid(origin, spacing, dims, 3, 8);
-  vtkNew<vtkFloatArray> density;
-  density->SetName("Density");
-  for (int k = 0; k < n; ++k)
-  {
-    for (int j = 0; j < n; ++j)
-    {
-      for (int i = 0; i < n; ++i)
-      {
-        const double x[3] = { origin[0] + i, origin[1] + j, origin[2] + k };
-        const double r = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-        const int ijk[3] = { i, j, k };
-        const double zero[3] = { 0, 0, 0 };
-        const vtkIdType id = builder->InsertNextSample(ijk, zero);
-        density->InsertValue(id, std::fabs(r - 20.0) < 0.5 ? 100.0f : 0.0f);
-      }
-    }
-  }
-  builder->GetSampleData()->SetScalars(density);
-  auto ob = vtkSmartPointer<vtkOBuffer>::New();
-  EXPECT_TRUE(builder->Finalize(ob));
-  return ob;
-}
-} // namespace
 
 // A volume's coarse level classifies before it averages: the one-voxel shell, whose scalars
 // averaged over a coarse cell of 4^3 voxels (level 2) fall far under the transfer function's
