@@ -446,12 +446,14 @@ int vtkCoarsenOBuffer::RequestData(
     vtkSMPTools::For(0, groups, [&](vtkIdType g0, vtkIdType g1) {
       for (vtkIdType g = g0; g < g1; ++g)
       {
-        const size_t s = groupStart[static_cast<size_t>(g)], e = groupStart[static_cast<size_t>(g) + 1];
-        const bool split = firstOut[static_cast<size_t>(g) + 1] - firstOut[static_cast<size_t>(g)] > 1;
+        const size_t s = groupStart[static_cast<size_t>(g)],
+                     e = groupStart[static_cast<size_t>(g) + 1];
+        const vtkIdType out = firstOut[static_cast<size_t>(g)];
+        const bool split = firstOut[static_cast<size_t>(g) + 1] - out > 1;
         const Vec3 first = split ? normalOf(entries[s].Id) : Vec3::Zero();
         for (size_t k = s; k < e; ++k)
         {
-          map[entries[k].Id] = firstOut[static_cast<size_t>(g)] + (split ? sheetOf(first, entries[k].Id) : 0);
+          map[entries[k].Id] = out + (split ? sheetOf(first, entries[k].Id) : 0);
         }
       }
     });

@@ -45,7 +45,7 @@
 
 #include "vtkOBufferAlgorithm.h"
 #include "vtkOBufferFiltersModule.h" // for export macro
-#include "vtkSmartPointer.h"           // for the map
+#include "vtkSmartPointer.h"         // for the map
 
 class vtkIdTypeArray;
 

@@ -565,7 +565,8 @@ void vtkOBufferVolumeMapper::CombineVolumeSamples(Level& coarse, const Level& fi
   // 1 - prod(1 - a)^(H / (h N)). Colours and normals are the opacity-weighted means.
   vtkOBuffer* ob = coarse.OBuffer;
   const int dimension = ob->GetDimension();
-  const double cellsPerCoarseCell = std::pow(ob->GetSpacing()[0] / fine.OBuffer->GetSpacing()[0], dimension);
+  const double cellsPerCoarseCell =
+    std::pow(ob->GetSpacing()[0] / fine.OBuffer->GetSpacing()[0], dimension);
   const double exponent = CellLength(ob) / (CellLength(fine.OBuffer) * cellsPerCoarseCell);
   const vtkIdType nb = ob->GetNumberOfBricks();
   const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
@@ -609,7 +610,8 @@ void vtkOBufferVolumeMapper::CombineVolumeSamples(Level& coarse, const Level& fi
               sample.Color[c] = static_cast<std::uint8_t>(std::lround(rgb[c] / weight));
               if (length > 0.0)
               {
-                sample.Normal[c] = static_cast<std::int16_t>(std::lround(normal[c] / length * scale));
+                sample.Normal[c] =
+                  static_cast<std::int16_t>(std::lround(normal[c] / length * scale));
               }
             }
           }
@@ -704,7 +706,8 @@ vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::S
       }
       for (vtkIdType j = 0; j < n; ++j)
       {
-        coarse->ChildStart[static_cast<size_t>(j) + 1] += coarse->ChildStart[static_cast<size_t>(j)];
+        coarse->ChildStart[static_cast<size_t>(j) + 1] +=
+          coarse->ChildStart[static_cast<size_t>(j)];
       }
       coarse->Children.resize(static_cast<size_t>(coarse->ChildStart.back()));
       std::vector<vtkIdType> next(coarse->ChildStart.begin(), coarse->ChildStart.end() - 1);

@@ -553,8 +553,8 @@ TEST(CoarsenOBuffer, SourcesAndMeansMatchABruteForceGrouping)
     const vtkIdType t = c.Map->GetValue(s);
     ASSERT_GE(t, 0);
     ASSERT_LT(t, out->GetNumberOfSamples());
-    ASSERT_EQ(GridPointOf(out, t),
-      NearestGridPoint(PositionOf(fine, s), out->GetOrigin(), out->GetSpacing(), out->GetDimensions()))
+    ASSERT_EQ(GridPointOf(out, t), NearestGridPoint(PositionOf(fine, s), out->GetOrigin(),
+                                     out->GetSpacing(), out->GetDimensions()))
       << s;
     ASSERT_EQ(out->GetPointData()->GetArray("SourceId")->GetComponent(t, 0),
       fine->GetPointData()->GetArray("SourceId")->GetComponent(s, 0))
@@ -656,8 +656,8 @@ TEST(CoarsenOBuffer, BothSheetsOfAThinSlabAreKept)
   for (vtkIdType s = 0; s < fine->GetNumberOfSamples(); ++s)
   {
     const vtkIdType t = c.Map->GetValue(s);
-    ASSERT_EQ(GridPointOf(out, t),
-      NearestGridPoint(PositionOf(fine, s), out->GetOrigin(), out->GetSpacing(), out->GetDimensions()))
+    ASSERT_EQ(GridPointOf(out, t), NearestGridPoint(PositionOf(fine, s), out->GetOrigin(),
+                                     out->GetSpacing(), out->GetDimensions()))
       << s;
     ASSERT_GT(vtkMath::Dot(out->GetPointData()->GetNormals()->GetTuple3(t),
                 fine->GetPointData()->GetNormals()->GetTuple3(s)),

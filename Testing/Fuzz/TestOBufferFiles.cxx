@@ -1148,23 +1148,20 @@ TEST_P(Corrupt, LocalIndexOutsideTheGridOrBadlyCoded)
     v[0] = 4000;
     v[1] = 96;
   }), "above 4095"));
-  EXPECT_TRUE(Refused(withDifferences([&](std::vector<std::uint32_t>& v) { v[0] = 4096; }), "LOCI"));
+  EXPECT_TRUE(
+    Refused(withDifferences([&](std::vector<std::uint32_t>& v) { v[0] = 4096; }), "LOCI"));
   EXPECT_TRUE(
     Refused(withDifferences([&](std::vector<std::uint32_t>& v) { v[0] = 1u << 20; }), "LOCI"));
-  // A difference in a longer form than the shortest: one byte of value 5 as (5 | 128, 0).
+  // The first difference in a longer form than the shortest (a last byte of 0 added).
   {
-    Buffer padded = Leb128({ 5 });
-    ASSERT_EQ(padded.size(), 1u);
-    Buffer longer = coded;
-    longer.erase(longer.begin(), longer.begin() + static_cast<long>(Leb128({ differences[0] }).size()));
-    std::vector<std::uint32_t> rest(differences.begin() + 1, differences.end());
-    ASSERT_EQ(longer, Leb128(rest));
     const std::uint32_t first = differences[0];
     Buffer nonMinimal = first < 128
       ? Buffer{ static_cast<unsigned char>(first | 128), 0 }
       : Buffer{ static_cast<unsigned char>((first & 127) | 128),
           static_cast<unsigned char>((first >> 7) | 128), 0 };
-    nonMinimal.insert(nonMinimal.end(), longer.begin(), longer.end());
+    const std::vector<std::uint32_t> rest(differences.begin() + 1, differences.end());
+    const Buffer tail = Leb128(rest);
+    nonMinimal.insert(nonMinimal.end(), tail.begin(), tail.end());
     EXPECT_TRUE(Refused(this->Base().SetPayload("LOCI", nonMinimal).Bytes, "LOCI"));
   }
   // Ends inside a two-byte difference, or before the last sample's; a byte after the last.
@@ -1188,7 +1185,8 @@ TEST_P(Corrupt, LocalIndexOutsideTheGridOrBadlyCoded)
   EXPECT_TRUE(Refused(
     this->Base().SetPayload("LOCI", Buffer(static_cast<size_t>(this->N - 1), 0)).Bytes, "size"));
   EXPECT_TRUE(Refused(
-    this->Base().SetPayload("LOCI", Buffer(static_cast<size_t>(2 * this->N + 1), 0)).Bytes, "size"));
+    this->Base().SetPayload("LOCI", Buffer(static_cast<size_t>(2 * this->N + 1), 0)).Bytes,
+    "size"));
 }
 
 TEST_P(Corrupt, VersionOneFilesRead)
