@@ -2,7 +2,8 @@
 """vtkCoarsenOBuffer from Python (a hierarchical O-buffer, paper section 5): a sphere mesh
 converted at 128 cells and coarsened by one and two levels in a pipeline; the coarse samples
 checked with numpy against the true sphere, the counts against the surface's area scaling, and
-a merge of the sphere with a point cloud keeps its two sources apart with their names."""
+a merge of the sphere with a point cloud keeps its two sources apart with their names (and the
+fine-to-coarse map says so)."""
 import unittest
 
 import numpy as np
@@ -84,6 +85,7 @@ class CoarsenOBufferTest(unittest.TestCase):
         merge.SetInputName(1, "cloud")
         coarsen = vtkCoarsenOBuffer()
         coarsen.SetInputConnection(merge.GetOutputPort())
+        coarsen.GenerateFineToCoarseMapOn()
         errors = []
         coarsen.AddObserver(vtkCommand.ErrorEvent, lambda *args: errors.append(args))
         coarsen.Update()
@@ -91,6 +93,13 @@ class CoarsenOBufferTest(unittest.TestCase):
         out = coarsen.GetOutput()
         source = vtk_to_numpy(out.GetPointData().GetArray("SourceId"))
         self.assertEqual(sorted(set(source.tolist())), [0, 1])
+        # The map sends each merged sample to a coarse sample of its own source, and every
+        # coarse sample gets some.
+        to = vtk_to_numpy(coarsen.GetFineToCoarseMap())
+        fine_source = vtk_to_numpy(merge.GetOutput().GetPointData().GetArray("SourceId"))
+        self.assertEqual(len(to), merge.GetOutput().GetNumberOfSamples())
+        np.testing.assert_array_equal(source[to], fine_source)
+        self.assertEqual(len(np.unique(to)), out.GetNumberOfSamples())
         # The cloud has no normals (the merge gives it NaN): its coarse samples keep NaN, the
         # mesh's get unit normals.
         normals = vtk_to_numpy(out.GetPointData().GetNormals())
