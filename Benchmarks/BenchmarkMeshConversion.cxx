@@ -59,7 +59,8 @@
  * --memory-fraction F, --heap warm|cold, --threads N (vtkSMPTools; 0: its default),
  * --metric-density D (vtkOBufferErrorMetrics::MeshSamplesPerCellArea), --scaling-resolution R
  * (0: off), --nonuniform-resolution R (0: off), --nonuniform-mesh NAME, --nonuniform-error E,
- * --nonuniform-level L, --source-state TEXT (recorded as is: which sources were built).
+ * --nonuniform-level L, --source-state TEXT (recorded as is: which sources were built),
+ * --settle-seconds S (idle before each run, default 0: see SettleSeconds).
  */
 #include "OBufferGrid.h"
 #include "vtkCellArray.h"
@@ -97,6 +98,7 @@
 #include <functional>
 #include <iomanip>
 #include <iostream>
+#include <thread>
 #include <limits>
 #include <malloc.h>
 #include <sys/resource.h>
@@ -603,6 +605,10 @@ struct Method
   std::string Failure; // what a run threw (std::bad_alloc, ...); the method stops there
 };
 
+/// Seconds of idle before each run (--settle-seconds, default 0): whether what a method leaves
+/// behind (vtkQuadricClustering frees a 9 GB bin array) slows the next one.
+double SettleSeconds = 0.0;
+
 /// One untimed warm-up round, then `runs` rounds, each starting with a different method.
 void MeasureInterleaved(std::vector<Method>& methods, int runs)
 {
@@ -619,6 +625,10 @@ void MeasureInterleaved(std::vector<Method>& methods, int runs)
       double wall = 0.0, cpu = 0.0, system = 0.0, faults = 0.0;
       try
       {
+        if (SettleSeconds > 0.0)
+        {
+          std::this_thread::sleep_for(std::chrono::duration<double>(SettleSeconds));
+        }
         m.Prepare();
         rusage u0, u1;
         getrusage(RUSAGE_SELF, &u0);
@@ -968,6 +978,7 @@ int main(int argc, char* argv[])
     const auto resolutions = IntList(resolutionText);
     const auto bitsList = IntList(Option(argc, argv, "--bits", "4,5,8"));
     settings.Runs = std::max(1, std::stoi(Option(argc, argv, "--runs", "3")));
+    SettleSeconds = std::max(0.0, std::stod(Option(argc, argv, "--settle-seconds", "0")));
     const auto qcResolutions = IntList(Option(argc, argv, "--qc-resolutions", resolutionText));
     const auto vdbResolutions = IntList(Option(argc, argv, "--vdb-resolutions", resolutionText));
     settings.MemoryFraction = std::stod(Option(argc, argv, "--memory-fraction", "0.6"));
@@ -1029,6 +1040,7 @@ int main(int argc, char* argv[])
     json.Values("resolutions", resolutions);
     json.Values("bits", bitsList);
     json.Value("runs", settings.Runs);
+    json.Value("settle_seconds", SettleSeconds);
     json.Values("qc_resolutions", qcResolutions);
     json.Values("vdb_resolutions", vdbResolutions);
     json.Value("memory_fraction", settings.MemoryFraction);
