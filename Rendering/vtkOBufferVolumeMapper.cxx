@@ -123,15 +123,17 @@ struct vtkOBufferVolumeMapper::Level
   bool ClassifiedEveryBrick = false;
   obuffer::SplatMaterial Materials[MaximumComponents];
   int MaterialsUsed = 1; // 1 + the largest material index of a sample
-  // How many times Classify has run on this level (what a coarse level combined, below).
+  // How many times Classify has run on this level.
   std::uint64_t Classifications = 0;
-  // A coarse level: the input's samples that went into each of its samples (vtkCoarsenOBuffer's
-  // map, inverted: sample j's are Children[ChildStart[j] .. ChildStart[j + 1])). Its volume
-  // samples take the colour and opacity combined from theirs (CombineVolumeSamples), classified
-  // at the input's resolution, and the Classifications of both levels that it did so from.
+  // A coarse level: the input (level 0), and the input's samples that went into each of its
+  // samples (vtkCoarsenOBuffer's map, inverted: sample j's are Children[ChildStart[j] ..
+  // ChildStart[j + 1])). Its volume samples take the colour and opacity combined from theirs,
+  // classified at the input's resolution (Classify), and FineClassifications says from which
+  // of the input's classifications.
+  Level* Fine = nullptr;
   std::vector<vtkIdType> ChildStart;
   obuffer::BulkVector<vtkIdType> Children;
-  std::uint64_t CombinedFrom[2] = { 0, 0 };
+  std::uint64_t FineClassifications = 0;
 };
 
 struct vtkOBufferVolumeMapper::Internals
@@ -407,8 +409,20 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property, bo
   {
     sameSurfaces = sameSurfaces && in.ClassifiedSurface[c] == this->SurfaceComponent[c];
   }
+  // A coarse level with volume samples combines the input's classified records, of every
+  // brick (so the input's transparent bricks are classified too), and lists its own visible
+  // samples from the combination (not from its bricks' scalar ranges).
+  const bool combine = in.Fine &&
+    std::any_of(this->SurfaceComponent, this->SurfaceComponent + in.MaterialsUsed,
+      [](bool surface) { return !surface; });
+  if (combine)
+  {
+    this->Classify(*in.Fine, property, true);
+    everyBrick = true;
+  }
   if (in.ClassifiedProperty == property && time <= in.ClassifiedTime && in.ClassifiedTime > 0 &&
-    sameSurfaces && (in.ClassifiedEveryBrick || !everyBrick))
+    sameSurfaces && (in.ClassifiedEveryBrick || !everyBrick) &&
+    (!combine || in.FineClassifications == in.Fine->Classifications))
   {
     return;
   }
@@ -486,9 +500,57 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property, bo
     }
     return true;
   };
-  // One pass per brick: each sample's colour and opacity from its table entries, and the
-  // brick's list of the samples that are not transparent, in the list's place at the brick's
-  // start (see SplatInput).
+  // A combined volume sample: the input's samples of its coarse cell, with their opacities a
+  // for the input's cell length h, are an extinction of -ln(1 - a) / h each over their cells;
+  // spread over the N input cells of the coarse cell (empty ones are air) and taken over its
+  // length H, that gives 1 - prod(1 - a)^(H / (h N)). Colours and normals are the
+  // opacity-weighted means.
+  const double exponent = combine
+    ? CellLength(ob) /
+      (CellLength(in.Fine->OBuffer) *
+        std::pow(ob->GetSpacing()[0] / in.Fine->OBuffer->GetSpacing()[0], ob->GetDimension()))
+    : 1.0;
+  auto combined = [&](vtkIdType j, obuffer::SplatSample& sample) {
+    double transmitted = 1.0, weight = 0.0, rgb[3] = { 0, 0, 0 }, normal[3] = { 0, 0, 0 };
+    for (vtkIdType k = in.ChildStart[static_cast<size_t>(j)];
+         k < in.ChildStart[static_cast<size_t>(j) + 1]; ++k)
+    {
+      const obuffer::SplatSample& child =
+        in.Fine->Samples[static_cast<size_t>(in.Children[static_cast<size_t>(k)])];
+      const double a = child.Opacity;
+      if (!(a > 0.0))
+      {
+        continue;
+      }
+      transmitted *= 1.0 - a;
+      weight += a;
+      for (int c = 0; c < 3; ++c)
+      {
+        rgb[c] += a * child.Color[c];
+        normal[c] += a * child.Normal[c];
+      }
+    }
+    if (!(weight > 0.0))
+    {
+      sample.Opacity = 0.0f;
+      return;
+    }
+    sample.Opacity = static_cast<float>(1.0 - std::pow(transmitted, exponent));
+    const double length =
+      std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+    for (int c = 0; c < 3; ++c)
+    {
+      sample.Color[c] = static_cast<std::uint8_t>(std::lround(rgb[c] / weight));
+      if (length > 0.0)
+      {
+        sample.Normal[c] = static_cast<std::int16_t>(
+          std::lround(normal[c] / length * obuffer::SplatSample::NormalScale));
+      }
+    }
+  };
+  // One pass per brick: each sample's colour and opacity from its table entries (or combined),
+  // and the brick's list of the samples that are not transparent, in the list's place at the
+  // brick's start (see SplatInput).
   const vtkIdType nb = ob->GetNumberOfBricks();
   const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
   in.VisibleEnds.resize(static_cast<size_t>(nb));
@@ -497,7 +559,7 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property, bo
     for (vtkIdType b = b0; b < b1; ++b)
     {
       std::int64_t visible = starts[b];
-      if (transparentBrick(b))
+      if (!combine && transparentBrick(b))
       {
         for (vtkIdType i = starts[b]; everyBrick && i < starts[b + 1]; ++i)
         {
@@ -512,31 +574,36 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property, bo
         const int c = sample.Material;
         const Level::TableKeys key = in.Keys[static_cast<size_t>(i)];
         int k = key.K, low = key.Low, high = key.High;
-        if (key.K == Level::NoScalar)
+        if (combine && !this->SurfaceComponent[c])
         {
-          // A surface merged without the scalar array (vtkMergeOBuffers fills NaN) is drawn
-          // at scalar 0 of its component's functions; a volume sample without a value is
-          // empty.
-          if (!this->SurfaceComponent[c])
+          combined(i, sample);
+        }
+        else if (key.K == Level::NoScalar && !this->SurfaceComponent[c])
+        {
+          sample.Opacity = 0.0f; // a volume sample without a value is empty
+        }
+        else
+        {
+          if (key.K == Level::NoScalar)
           {
-            sample.Opacity = 0.0f;
-            continue;
+            // A surface merged without the scalar array (vtkMergeOBuffers fills NaN) is drawn
+            // at scalar 0 of its component's functions.
+            k = low = high = zero[c];
           }
-          k = low = high = zero[c];
+          else if (!across[c])
+          {
+            low = high = k;
+          }
+          // The average over the entries across the cell: what the cell covers, averaged
+          // across it, which keeps sharp transfer functions from terracing into slices.
+          const double* sum = opacitySum[c].data();
+          sample.Opacity = static_cast<float>(
+            (sum[high + 1] - sum[low]) * inverseCount[static_cast<size_t>(high - low)]);
+          const std::uint8_t* rgb = colorTable[c].data() + 3 * k;
+          sample.Color[0] = rgb[0];
+          sample.Color[1] = rgb[1];
+          sample.Color[2] = rgb[2];
         }
-        else if (!across[c])
-        {
-          low = high = k;
-        }
-        // The average over the entries across the cell: what the cell covers, averaged
-        // across it, which keeps sharp transfer functions from terracing into slices.
-        const double* sum = opacitySum[c].data();
-        sample.Opacity = static_cast<float>(
-          (sum[high + 1] - sum[low]) * inverseCount[static_cast<size_t>(high - low)]);
-        const std::uint8_t* rgb = colorTable[c].data() + 3 * k;
-        sample.Color[0] = rgb[0];
-        sample.Color[1] = rgb[1];
-        sample.Color[2] = rgb[2];
         if (sample.Opacity > 0.0f)
         {
           in.VisibleOffsets[static_cast<size_t>(visible++)] =
@@ -549,84 +616,8 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property, bo
   in.ClassifiedProperty = property;
   in.ClassifiedTime = time;
   in.ClassifiedEveryBrick = everyBrick;
+  in.FineClassifications = combine ? in.Fine->Classifications : 0;
   ++in.Classifications;
-}
-
-void vtkOBufferVolumeMapper::CombineVolumeSamples(Level& coarse, const Level& fine)
-{
-  if (coarse.CombinedFrom[0] == coarse.Classifications &&
-    coarse.CombinedFrom[1] == fine.Classifications)
-  {
-    return;
-  }
-  // The input's samples of a coarse cell, with their opacities a for the input's cell length
-  // h, are an extinction of -ln(1 - a) / h each over their cells; spread over the N input
-  // cells of the coarse cell (empty ones are air) and taken over its length H, that gives
-  // 1 - prod(1 - a)^(H / (h N)). Colours and normals are the opacity-weighted means.
-  vtkOBuffer* ob = coarse.OBuffer;
-  const int dimension = ob->GetDimension();
-  const double cellsPerCoarseCell =
-    std::pow(ob->GetSpacing()[0] / fine.OBuffer->GetSpacing()[0], dimension);
-  const double exponent = CellLength(ob) / (CellLength(fine.OBuffer) * cellsPerCoarseCell);
-  const vtkIdType nb = ob->GetNumberOfBricks();
-  const vtkIdType* starts = ob->GetBrickStartsArray()->GetPointer(0);
-  constexpr double scale = obuffer::SplatSample::NormalScale;
-  vtkSMPTools::For(0, nb, [&](vtkIdType b0, vtkIdType b1) {
-    for (vtkIdType b = b0; b < b1; ++b)
-    {
-      std::int64_t visible = starts[b];
-      for (vtkIdType j = starts[b]; j < starts[b + 1]; ++j)
-      {
-        obuffer::SplatSample& sample = coarse.Samples[static_cast<size_t>(j)];
-        if (!this->SurfaceComponent[sample.Material])
-        {
-          double transmitted = 1.0, weight = 0.0, rgb[3] = { 0, 0, 0 }, normal[3] = { 0, 0, 0 };
-          for (vtkIdType k = coarse.ChildStart[static_cast<size_t>(j)];
-               k < coarse.ChildStart[static_cast<size_t>(j) + 1]; ++k)
-          {
-            const obuffer::SplatSample& child =
-              fine.Samples[static_cast<size_t>(coarse.Children[static_cast<size_t>(k)])];
-            const double a = child.Opacity;
-            if (!(a > 0.0))
-            {
-              continue;
-            }
-            transmitted *= 1.0 - a;
-            weight += a;
-            for (int c = 0; c < 3; ++c)
-            {
-              rgb[c] += a * child.Color[c];
-              normal[c] += a * child.Normal[c];
-            }
-          }
-          sample.Opacity =
-            weight > 0.0 ? static_cast<float>(1.0 - std::pow(transmitted, exponent)) : 0.0f;
-          if (weight > 0.0)
-          {
-            const double length =
-              std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
-            for (int c = 0; c < 3; ++c)
-            {
-              sample.Color[c] = static_cast<std::uint8_t>(std::lround(rgb[c] / weight));
-              if (length > 0.0)
-              {
-                sample.Normal[c] =
-                  static_cast<std::int16_t>(std::lround(normal[c] / length * scale));
-              }
-            }
-          }
-        }
-        if (sample.Opacity > 0.0f)
-        {
-          coarse.VisibleOffsets[static_cast<size_t>(visible++)] =
-            static_cast<std::uint32_t>(j - starts[b]);
-        }
-      }
-      coarse.VisibleEnds[static_cast<size_t>(b)] = visible;
-    }
-  });
-  coarse.CombinedFrom[0] = coarse.Classifications;
-  coarse.CombinedFrom[1] = fine.Classifications;
 }
 
 vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::SplatCamera& view)
@@ -689,7 +680,7 @@ vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::S
     coarse->OBuffer = coarsen->GetOutput();
     this->PrepareLevel(*coarse);
     // The map inverted (a counting sort of the input's samples by their coarse sample), for
-    // CombineVolumeSamples.
+    // Classify to combine the volume samples.
     vtkIdTypeArray* map = coarsen->GetFineToCoarseMap();
     const vtkIdType n = coarse->OBuffer->GetNumberOfSamples();
     if (map && n > 0)
@@ -709,6 +700,7 @@ vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::S
         coarse->ChildStart[static_cast<size_t>(j) + 1] +=
           coarse->ChildStart[static_cast<size_t>(j)];
       }
+      coarse->Fine = &fine;
       coarse->Children.resize(static_cast<size_t>(coarse->ChildStart.back()));
       std::vector<vtkIdType> next(coarse->ChildStart.begin(), coarse->ChildStart.end() - 1);
       for (vtkIdType i = 0; i < fineCount; ++i)
@@ -814,18 +806,7 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   }
 
   Level& level = this->LevelFor(view);
-  Level& fine = *in.Levels[0];
-  const bool combine = &level != &fine && !level.ChildStart.empty() &&
-    std::any_of(this->SurfaceComponent, this->SurfaceComponent + level.MaterialsUsed,
-      [](bool surface) { return !surface; });
-  // A coarse level with volume samples: every record of both levels is classified (the
-  // combination reads the input's records, and it writes its own level's visible lists).
-  this->Classify(level, property, combine || !this->SkipTransparentBricks);
-  if (combine)
-  {
-    this->Classify(fine, property, true);
-    this->CombineVolumeSamples(level, fine);
-  }
+  this->Classify(level, property, !this->SkipTransparentBricks);
   vtkOBuffer* ob = level.OBuffer;
   obuffer::SplatInput input;
   ob->GetGrid(input.BaseGrid);

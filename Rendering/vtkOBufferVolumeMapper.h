@@ -197,11 +197,10 @@ protected:
   /// The level of detail for this view (building it when needed); sets LastLevel.
   Level& LevelFor(const obuffer::SplatCamera& view);
   /// Classify a level's samples and bricks for the volume's property, when it changed (or
-  /// when the records of transparent bricks are wanted too, everyBrick, and were not).
+  /// when the records of transparent bricks are wanted too, everyBrick, and were not). A
+  /// coarse level's volume samples combine the classified samples of the input that went into
+  /// them (classification before averaging).
   void Classify(Level& level, vtkVolumeProperty* property, bool everyBrick);
-  /// A coarse level's volume samples from the classified samples of the input that went into
-  /// them (classification before averaging), and its lists of visible samples.
-  void CombineVolumeSamples(Level& coarse, const Level& fine);
   static constexpr int MaximumLevelOfDetail = 4;
 
   bool UseLookupTableWarping = true;
