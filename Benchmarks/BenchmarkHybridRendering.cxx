@@ -683,12 +683,12 @@ int main(int argc, char* argv[])
     fixedPoint(fp, 1.0);
     Timing fpTiming = Orbit("fixed_point", fp);
     lod.first.PsnrToReference = Psnr(lod.first.FirstView, lod.second.FirstView);
-    std::ostringstream extra;
-    extra << ", \"psnr_to_fixed_point_db\": " << Psnr(lod.first.FirstView, fpTiming.FirstView);
-    lod.first.Extra += extra.str();
-    std::ostringstream full;
-    full << ", \"psnr_to_fixed_point_db\": " << Psnr(lod.second.FirstView, fpTiming.FirstView);
-    lod.second.Extra += full.str();
+    for (Timing* t : { &lod.first, &lod.second })
+    {
+      std::ostringstream extra;
+      extra << ", \"psnr_to_fixed_point_db\": " << Psnr(t->FirstView, fpTiming.FirstView);
+      t->Extra += extra.str();
+    }
     c.Methods = { lod.first, lod.second, fpTiming };
     cases.push_back(c);
   }

@@ -98,7 +98,6 @@
 #include <functional>
 #include <iomanip>
 #include <iostream>
-#include <thread>
 #include <limits>
 #include <malloc.h>
 #include <sys/resource.h>
@@ -107,6 +106,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <tuple>
 #include <utility>
 #include <vector>

@@ -301,6 +301,19 @@ int vtkCoarsenOBuffer::RequestData(
   // The quadric is in world units squared; its tolerance in coarse cells of the smallest edge.
   const double minimumSpacing2 = std::pow(
     std::min({ spacing[0], spacing[1], coarse.Dimension == 3 ? spacing[2] : spacing[0] }), 2);
+  // The map: each group's samples are made in key order, one after the other, and Finalize
+  // sorts stably by key, so output sample firstOut[g] + sheet is the one built for them.
+  vtkIdType* map = nullptr;
+  if (this->GenerateFineToCoarseMap)
+  {
+    this->FineToCoarseMap = vtkSmartPointer<vtkIdTypeArray>::New();
+    this->FineToCoarseMap->SetNumberOfValues(n);
+    map = this->FineToCoarseMap->GetPointer(0);
+    if (static_cast<vtkIdType>(entries.size()) != n)
+    {
+      std::fill(map, map + n, vtkIdType(-1)); // (none in a valid O-buffer: see above)
+    }
+  }
   vtkSMPTools::For(0, groups, [&](vtkIdType g0, vtkIdType g1) {
     std::vector<double> sums(components);
     double x[3], offset[3];
@@ -333,12 +346,17 @@ int vtkCoarsenOBuffer::RequestData(
         Quadric quadric;
         std::fill(sums.begin(), sums.end(), 0.0);
         vtkIdType count = 0;
+        const vtkIdType out = firstOut[static_cast<size_t>(g)] + sheet;
         for (size_t k = s; k < e; ++k)
         {
           const vtkIdType id = entries[k].Id;
           if (!onSheet(id))
           {
             continue;
+          }
+          if (map)
+          {
+            map[id] = out;
           }
           ++count;
           const Vec3 u = local(id);
@@ -400,7 +418,6 @@ int vtkCoarsenOBuffer::RequestData(
         {
           offset[a] = a < coarse.Dimension ? std::max(-0.5, std::min(0.5, p[a])) : 0.0;
         }
-        const vtkIdType out = firstOut[static_cast<size_t>(g)] + sheet;
         builder->SetSample(out, ijk, offset);
         size_t c = 0;
         for (size_t k = 0; k < inArrays.size(); ++k)
@@ -432,32 +449,6 @@ int vtkCoarsenOBuffer::RequestData(
   });
   this->UpdateProgress(0.8);
 
-  // Each group's samples are made in key order, one after the other, and Finalize sorts
-  // stably by key: output sample firstOut[g] + sheet is the one built there.
-  if (this->GenerateFineToCoarseMap)
-  {
-    this->FineToCoarseMap = vtkSmartPointer<vtkIdTypeArray>::New();
-    this->FineToCoarseMap->SetNumberOfValues(n);
-    vtkIdType* map = this->FineToCoarseMap->GetPointer(0);
-    if (static_cast<vtkIdType>(entries.size()) != n)
-    {
-      std::fill(map, map + n, vtkIdType(-1)); // (none in a valid O-buffer: see above)
-    }
-    vtkSMPTools::For(0, groups, [&](vtkIdType g0, vtkIdType g1) {
-      for (vtkIdType g = g0; g < g1; ++g)
-      {
-        const size_t s = groupStart[static_cast<size_t>(g)],
-                     e = groupStart[static_cast<size_t>(g) + 1];
-        const vtkIdType out = firstOut[static_cast<size_t>(g)];
-        const bool split = firstOut[static_cast<size_t>(g) + 1] - out > 1;
-        const Vec3 first = split ? normalOf(entries[s].Id) : Vec3::Zero();
-        for (size_t k = s; k < e; ++k)
-        {
-          map[entries[k].Id] = out + (split ? sheetOf(first, entries[k].Id) : 0);
-        }
-      }
-    });
-  }
   if (!builder->Finalize(output))
   {
     this->FineToCoarseMap = nullptr;

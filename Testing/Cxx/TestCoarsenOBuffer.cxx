@@ -68,8 +68,9 @@ Coarsened Coarsen(vtkDataObject* input, int levels = 1, bool map = false)
   c.Output = vtkSmartPointer<vtkOBuffer>::New();
   c.Output->ShallowCopy(coarsen->GetOutput());
   c.Map = coarsen->GetFineToCoarseMap();
-  EXPECT_EQ(c.Map != nullptr, map && c.Output->GetNumberOfSamples() > 0);
   c.Errors = observer->Errors;
+  // The map exists when asked for and the filter ran.
+  EXPECT_EQ(c.Map != nullptr, map && c.Errors == 0);
   c.Warnings = observer->Warnings;
   c.AllErrors = observer->AllErrors;
   c.LastWarning = observer->LastWarning;
