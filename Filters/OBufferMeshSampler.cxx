@@ -790,37 +790,84 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
     }
   };
 
-  // Points in grid coordinates, triangle planes, vertex cells.
+  // Points in grid coordinates, vertex cells, triangles and their planes, renumbered in the
+  // order of the cells (points by their own cell, triangles by their first corner's). The
+  // passes after the cut visit cells in that order and read each cell's triangles and corners;
+  // in the input's order those reads miss the cache wherever the input is not ordered in space
+  // (M1 given sorted so converted 8 % faster, and shuffled 40 % slower). With the renumbering
+  // (two radix sorts and two gathers) M1 converts 3 % faster and a shuffled M1 within 4 % of
+  // it. The samples' triangle ids are mapped back at the end.
   Mesh mesh;
   mesh.G = &g;
-  mesh.T = input.Triangles;
   const std::int64_t np = input.NumberOfPoints;
   const std::int64_t nt = input.NumberOfTriangles;
-  mesh.P.resize(static_cast<size_t>(np));
-  mesh.VertexKey.resize(static_cast<size_t>(np));
+  // Keys of points outside the grid (and of triangles with such a first corner) sort last.
+  const std::uint64_t outsideKey = static_cast<std::uint64_t>(g.NumberOfBricks())
+    << LocalIndexBits;
+  const int keyBits = BitWidth(outsideKey);
+  struct KeyedId
+  {
+    std::uint64_t Key;
+    std::int64_t Id;
+  };
+  auto keyOf = [](const KeyedId& r) { return r.Key; };
+  BulkArray<KeyedId> order = MakeBulkArray<KeyedId>(static_cast<size_t>(std::max(np, nt)));
+  BulkArray<KeyedId> spare = MakeBulkArray<KeyedId>(static_cast<size_t>(std::max(np, nt)));
   vtkSMPTools::For(0, np, [&](std::int64_t begin, std::int64_t end) {
     for (std::int64_t i = begin; i < end; ++i)
     {
+      // The vertex's cell: its nearest grid point, as OBufferGrid locates samples.
       const double x[3] = { input.Points[3 * i], input.Points[3 * i + 1],
         input.Points[3 * i + 2] };
+      std::int64_t ijk[3];
+      double offset[3];
+      order[i] = { g.Locate(x, ijk, offset) ? g.SortKey(ijk) : outsideKey, i };
+    }
+  });
+  const KeyedId* pointOrder = RadixSort(order.get(), spare.get(), np, keyBits, keyOf);
+  BulkVector<std::int64_t> newPoint(static_cast<size_t>(np));
+  mesh.P.resize(static_cast<size_t>(np));
+  mesh.VertexKey.resize(static_cast<size_t>(np));
+  vtkSMPTools::For(0, np, [&](std::int64_t begin, std::int64_t end) {
+    for (std::int64_t j = begin; j < end; ++j)
+    {
+      const KeyedId& r = pointOrder[j];
+      newPoint[static_cast<size_t>(r.Id)] = j;
       Vec3 p;
       for (int a = 0; a < 3; ++a)
       {
-        p[a] = g.GridCoordinate(a, x[a]);
+        p[a] = g.GridCoordinate(a, input.Points[3 * r.Id + a]);
       }
-      mesh.P[static_cast<size_t>(i)] = p;
-      // The vertex's cell: its nearest grid point, as OBufferGrid locates samples.
-      std::int64_t ijk[3];
-      double offset[3];
-      mesh.VertexKey[static_cast<size_t>(i)] =
-        g.Locate(x, ijk, offset) ? g.SortKey(ijk) : InvalidKey;
+      mesh.P[static_cast<size_t>(j)] = p;
+      mesh.VertexKey[static_cast<size_t>(j)] = r.Key == outsideKey ? InvalidKey : r.Key;
     }
   });
+  KeyedId* triangleKeys = pointOrder == order.get() ? spare.get() : order.get();
+  KeyedId* triangleSpare = pointOrder == order.get() ? order.get() : spare.get();
+  vtkSMPTools::For(0, nt, [&](std::int64_t begin, std::int64_t end) {
+    for (std::int64_t t = begin; t < end; ++t)
+    {
+      const std::int64_t first = newPoint[static_cast<size_t>(input.Triangles[3 * t])];
+      const std::uint64_t key = mesh.VertexKey[static_cast<size_t>(first)];
+      triangleKeys[t] = { key == InvalidKey ? outsideKey : key, t };
+    }
+  });
+  const KeyedId* triangleOrder = RadixSort(triangleKeys, triangleSpare, nt, keyBits, keyOf);
+  BulkVector<std::int64_t> originalTriangle(static_cast<size_t>(nt));
+  BulkVector<std::int64_t> triangles(static_cast<size_t>(3 * nt));
+  mesh.T = triangles.data();
   mesh.Planes.resize(static_cast<size_t>(nt));
   mesh.Area.resize(static_cast<size_t>(nt));
   vtkSMPTools::For(0, nt, [&](std::int64_t begin, std::int64_t end) {
     for (std::int64_t t = begin; t < end; ++t)
     {
+      const std::int64_t old = triangleOrder[t].Id;
+      originalTriangle[static_cast<size_t>(t)] = old;
+      for (int k = 0; k < 3; ++k)
+      {
+        triangles[static_cast<size_t>(3 * t + k)] =
+          newPoint[static_cast<size_t>(input.Triangles[3 * old + k])];
+      }
       const Vec3 a = mesh.Corner(t, 0), b = mesh.Corner(t, 1), c = mesh.Corner(t, 2);
       const Vec3 cr = Cross(b - a, c - a);
       const double len = Norm(cr);
@@ -829,6 +876,9 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       mesh.Area[static_cast<size_t>(t)] = 0.5 * len;
     }
   });
+  order.reset();
+  spare.reset();
+  BulkVector<std::int64_t>().swap(newPoint);
   report(0.1);
 
   // 1. Mark cells: (cell, triangle) incidences, in fixed chunks of triangles (so the order
@@ -880,8 +930,6 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
         BulkVector<Incidence>().swap(v);
       }
     });
-    const int keyBits =
-      BitWidth(static_cast<std::uint64_t>(g.NumberOfBricks()) << LocalIndexBits);
     std::swap(incidences, scratch);
     if (RadixSort(incidences.get(), scratch.get(), ni, keyBits,
           [](const Incidence& i) { return i.Key; }) != incidences.get())
@@ -1111,6 +1159,15 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       }
     });
 
+  // The input's triangle ids.
+  vtkSMPTools::For(0, static_cast<std::int64_t>(samples.size()),
+    [&](std::int64_t begin, std::int64_t end) {
+      for (std::int64_t i = begin; i < end; ++i)
+      {
+        MeshSample& sample = samples[static_cast<size_t>(i)];
+        sample.Triangle = originalTriangle[static_cast<size_t>(sample.Triangle)];
+      }
+    });
   if (statistics)
   {
     *statistics = stats;
