@@ -4,10 +4,12 @@
 #include "OBufferMeshSampler.h"
 #include "OBufferTestUtilities.h"
 #include "vtkCellArray.h"
+#include "vtkCellData.h"
 #include "vtkCubeSource.h"
 #include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
 #include "vtkGenericCell.h"
+#include "vtkIdTypeArray.h"
 #include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkOBuffer.h"
@@ -23,6 +25,7 @@
 #include "vtkStaticPointLocator.h"
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
+#include "vtkTriangle.h"
 #include "vtkTriangleFilter.h"
 
 #include <gtest/gtest.h>
@@ -603,6 +606,107 @@ TEST(MeshToOBuffer, SameResultOnOneAndTwoThreads)
       }
     }
   }
+}
+
+// Point arrays are interpolated on the triangle each sample lies on and cell arrays copied from
+// it, on a mesh whose points and triangles are in random order (the sampler renumbers both by
+// cell and must map its triangle ids back to the input's). A linear point field f = x + 2y + 3z
+// must match f at the sample within |grad f| times the sample's distance from its triangle,
+// and that distance (exact, vtkTriangle) stays within the quantization bound.
+TEST(MeshToOBuffer, PointAndCellArraysComeFromTheSamplesTriangle)
+{
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetThetaResolution(48);
+  sphere->SetPhiResolution(48);
+  auto ordered = Triangulate(sphere);
+  const vtkIdType np = ordered->GetNumberOfPoints(), nt = ordered->GetNumberOfCells();
+  std::mt19937 random(7);
+  std::vector<vtkIdType> pointOf(static_cast<size_t>(np)), triangleOf(static_cast<size_t>(nt));
+  for (vtkIdType i = 0; i < np; ++i)
+  {
+    pointOf[static_cast<size_t>(i)] = i;
+  }
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    triangleOf[static_cast<size_t>(t)] = t;
+  }
+  std::shuffle(pointOf.begin(), pointOf.end(), random);
+  std::shuffle(triangleOf.begin(), triangleOf.end(), random);
+  std::vector<vtkIdType> newPoint(static_cast<size_t>(np));
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  vtkNew<vtkDoubleArray> f;
+  f->SetName("f");
+  for (vtkIdType i = 0; i < np; ++i)
+  {
+    const vtkIdType old = pointOf[static_cast<size_t>(i)];
+    newPoint[static_cast<size_t>(old)] = i;
+    double x[3];
+    ordered->GetPoint(old, x);
+    points->InsertNextPoint(x);
+    f->InsertNextValue(x[0] + 2 * x[1] + 3 * x[2]);
+  }
+  vtkNew<vtkCellArray> polys;
+  vtkNew<vtkIdTypeArray> cellId;
+  cellId->SetName("cellId");
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    vtkIdType npts;
+    const vtkIdType* ids;
+    ordered->GetCellPoints(triangleOf[static_cast<size_t>(t)], npts, ids);
+    ASSERT_EQ(npts, 3);
+    const vtkIdType renumbered[3] = { newPoint[static_cast<size_t>(ids[0])],
+      newPoint[static_cast<size_t>(ids[1])], newPoint[static_cast<size_t>(ids[2])] };
+    polys->InsertNextCell(3, renumbered);
+    cellId->InsertNextValue(t);
+  }
+  vtkNew<vtkPolyData> mesh;
+  mesh->SetPoints(points);
+  mesh->SetPolys(polys);
+  mesh->GetPointData()->AddArray(f);
+  mesh->GetCellData()->AddArray(cellId);
+
+  auto ob = Convert(mesh, vtkPolyDataToOBuffer::UNIFORM, 64, 8);
+  ASSERT_GT(ob->GetNumberOfSamples(), 1000);
+  vtkDataArray* sampleF = ob->GetPointData()->GetArray("f");
+  vtkDataArray* sampleCell = ob->GetPointData()->GetArray("cellId");
+  ASSERT_NE(sampleF, nullptr);
+  ASSERT_NE(sampleCell, nullptr);
+  const double h = ob->GetSpacing()[0];
+  // A quantized position is one of the 8 levels around the point on the surface: at most one
+  // step (1/256 cell) from it along each axis.
+  const double bound = 1.01 * std::sqrt(3.0) * h / 256.0;
+  const double gradient = std::sqrt(14.0);
+  double worstDistance = 0.0, worstF = 0.0;
+  for (vtkIdType s = 0; s < ob->GetNumberOfSamples(); ++s)
+  {
+    double x[3];
+    ob->GetSamplePosition(s, x);
+    const vtkIdType t = static_cast<vtkIdType>(sampleCell->GetComponent(s, 0));
+    ASSERT_GE(t, 0);
+    ASSERT_LT(t, nt);
+    vtkNew<vtkTriangle> triangle;
+    vtkIdType npts;
+    const vtkIdType* ids;
+    mesh->GetCellPoints(t, npts, ids);
+    for (int k = 0; k < 3; ++k)
+    {
+      triangle->GetPoints()->SetPoint(k, mesh->GetPoint(ids[k]));
+    }
+    double closest[3], pcoords[3], d2, weights[3];
+    int subId;
+    triangle->EvaluatePosition(x, closest, subId, pcoords, d2, weights);
+    const double distance = std::sqrt(d2);
+    worstDistance = std::max(worstDistance, distance);
+    ASSERT_LE(distance, bound) << "sample " << s << " is not on its triangle " << t;
+    const double expected = x[0] + 2 * x[1] + 3 * x[2];
+    const double error = std::fabs(sampleF->GetComponent(s, 0) - expected);
+    worstF = std::max(worstF, error);
+    ASSERT_LE(error, gradient * bound + 1e-12) << "sample " << s;
+  }
+  // The bounds are not vacuous: the quantization moves samples by a fair part of them.
+  EXPECT_GT(worstDistance, 0.1 * bound);
+  EXPECT_GT(worstF, 0.01 * gradient * bound);
 }
 
 // Nonuniform mode subdivides where the surface bends, until the splat error is below the bound.
