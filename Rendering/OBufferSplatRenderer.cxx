@@ -219,8 +219,9 @@ public:
       // Cleared by the strips (RenderStrip); a depth is only read where a material is set.
       this->LayerDepth.reset(new float[pixels]);
       this->LayerMaterial.reset(new std::uint8_t[pixels]);
-      this->PixelOpaque.reset(new std::uint8_t[pixels]);
     }
+    this->PixelOpaque.reset(
+      new std::uint8_t[static_cast<size_t>(cam.Width) * static_cast<size_t>(cam.Height)]);
     for (int a = 0; a < 3; ++a)
     {
       this->EyeGrid[a] = (cam.Eye[a] - g.Origin[a]) / g.Spacing[a];
@@ -394,16 +395,13 @@ public:
     int Y0 = 0, Y1 = 0, TilesPerRow = 0;
     std::int64_t Open = 0;
     std::vector<int> TileOpen;
-    /// One byte per pixel of the image, set once the pixel is opaque (with surfaces only):
-    /// the test of a small disk (AnyOpen) reads this, not the 16-byte pixels.
+    /// One byte per pixel of the image, set once the pixel is opaque: the test of a small
+    /// footprint (AnyOpen) reads this, not the 16-byte pixels.
     std::uint8_t* PixelOpaque = nullptr;
     int Width = 0;
     void Opaque(int px, int py)
     {
-      if (this->PixelOpaque)
-      {
-        this->PixelOpaque[static_cast<std::int64_t>(py) * this->Width + px] = 1;
-      }
+      this->PixelOpaque[static_cast<std::int64_t>(py) * this->Width + px] = 1;
       --this->Open;
       --this->TileOpen[static_cast<size_t>(
         ((py - this->Y0) / TileSize) * this->TilesPerRow + px / TileSize)];
@@ -441,8 +439,8 @@ public:
     if (this->LayerMaterial)
     {
       std::fill(this->LayerMaterial.get() + p0, this->LayerMaterial.get() + p1, std::uint8_t(0));
-      std::fill(this->PixelOpaque.get() + p0, this->PixelOpaque.get() + p1, std::uint8_t(0));
     }
+    std::fill(this->PixelOpaque.get() + p0, this->PixelOpaque.get() + p1, std::uint8_t(0));
     StripState strip;
     strip.PixelOpaque = this->PixelOpaque.get();
     strip.Width = width;
@@ -891,10 +889,11 @@ public:
     {
       return false;
     }
-    // A small disk over pixels that are all opaque or behind the opaque geometry already (most
-    // samples of an opaque surface, several of which fall on each pixel) adds nothing: leave
-    // before the colour, shading and shape are worked out.
-    if (surface && (px1 - px0 + 1) * (py1 - py0 + 1) <= 16 &&
+    // A small footprint over pixels that are all opaque or behind the opaque geometry already
+    // adds nothing: leave before the colour, shading, shape or weights are worked out. Most
+    // samples of an opaque surface are such (several fall on each pixel), and half of those of
+    // the CT of the rendering benchmark's case 1 (its frames 6 % faster for the test).
+    if ((px1 - px0 + 1) * (py1 - py0 + 1) <= (surface ? 16 : 64) &&
       !(this->Cam.Depth ? this->AnyOpen<true>(px0, px1, py0, py1, depth)
                         : this->AnyOpen<false>(px0, px1, py0, py1, depth)))
     {

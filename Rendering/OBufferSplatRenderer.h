@@ -25,7 +25,7 @@
  *   view frustum are culled; a pixel stops accumulating once it is opaque (early termination),
  *   a brick is not visited when the 8 x 8-pixel tiles its rectangle covers are all opaque,
  *   nor a slab (one z of a brick) or a row of cells whose projected box is off the strip or
- *   behind opaque tiles, nor a small surface disk over pixels that are opaque already, and a
+ *   behind opaque tiles, nor a small footprint over pixels that are opaque already, and a
  *   strip of the image stops when all its pixels are.
  * - The depth buffer of the opaque geometry already drawn is respected per pixel.
  * - Threads work on horizontal strips of the image (two per thread, bounds at equal shares of
