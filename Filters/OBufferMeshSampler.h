@@ -7,6 +7,9 @@
  * Everything runs in grid coordinates (one unit = one cell; grid point i at i, its cell is
  * [i - 1/2, i + 1/2) on each axis, as in OBufferGrid.h).
  *
+ * 0. The points and triangles are renumbered in the order of the cells (points by their own,
+ *    triangles by their first corner's), since every later pass visits cells in that order and
+ *    reads their triangles and corners; MeshSample::Triangle is still the input's id.
  * 1. Mark cells: every triangle is cut into its parts in the cells it passes through, slab by
  *    slab along x, y and z (so a large triangle costs its parts, not its bounding box); a cell
  *    is marked when a triangle's part of it has positive area, and each (cell, triangle)
@@ -35,7 +38,9 @@
  *    decides that before any representative is computed when the variation alone already
  *    exceeds what the error allows.
  * Cost is linear in triangles + marked cells; memory follows the marked cells (24 bytes an
- * incidence, about five a cell, while they are sorted). The output order (and so everything
+ * incidence, about five a cell, while they are sorted); the renumbering adds 32 bytes a
+ * triangle for the whole run (its renumbered corners and its input id) and sort buffers of
+ * 32 bytes a point or triangle, freed before the cut. The output order (and so everything
  * downstream) is the same on any number of threads. A mesh of more than 2^32 - 1 triangles is
  * refused (an incidence keeps a 32-bit triangle index).
  */

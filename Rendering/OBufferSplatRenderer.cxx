@@ -892,7 +892,7 @@ public:
     // A small footprint over pixels that are all opaque or behind the opaque geometry already
     // adds nothing: leave before the colour, shading, shape or weights are worked out. Most
     // samples of an opaque surface are such (several fall on each pixel), and half of those of
-    // the CT of the rendering benchmark's case 1 (its frames 6 % faster for the test).
+    // the rendering benchmark's CT (case 1: 6 % faster frames with this test).
     if ((px1 - px0 + 1) * (py1 - py0 + 1) <= (surface ? 16 : 64) &&
       !(this->Cam.Depth ? this->AnyOpen<true>(px0, px1, py0, py1, depth)
                         : this->AnyOpen<false>(px0, px1, py0, py1, depth)))

@@ -678,6 +678,7 @@ TEST(MeshToOBuffer, PointAndCellArraysComeFromTheSamplesTriangle)
   const double bound = 1.01 * std::sqrt(3.0) * h / 256.0;
   const double gradient = std::sqrt(14.0);
   double worstDistance = 0.0, worstF = 0.0;
+  vtkNew<vtkTriangle> triangle;
   for (vtkIdType s = 0; s < ob->GetNumberOfSamples(); ++s)
   {
     double x[3];
@@ -685,7 +686,6 @@ TEST(MeshToOBuffer, PointAndCellArraysComeFromTheSamplesTriangle)
     const vtkIdType t = static_cast<vtkIdType>(sampleCell->GetComponent(s, 0));
     ASSERT_GE(t, 0);
     ASSERT_LT(t, nt);
-    vtkNew<vtkTriangle> triangle;
     vtkIdType npts;
     const vtkIdType* ids;
     mesh->GetCellPoints(t, npts, ids);
