@@ -1113,44 +1113,51 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
         MeshSample& sample = samples[static_cast<size_t>(i)];
         const std::int64_t* ijk = sample.GridPoint;
         neighbours.clear();
-        for (int dz = -1; dz <= 1; ++dz)
+        // A disk of radius PoissonStart around the sample reaches a neighbour cell only on the
+        // side of each axis its offset points to, and only if the gaps on the axes the
+        // neighbour differs in sum to less than the radius: at most 7 of the 26 neighbours
+        // (the loop over all 26 cost a tenth of the pass). The other side is at least half a
+        // cell away:
+        static_assert(PoissonStart <= 0.5, "a disk reaches one side of each axis at most");
+        int side[3];
+        double gap2[3];
+        for (int a = 0; a < 3; ++a)
         {
-          for (int dy = -1; dy <= 1; ++dy)
+          const double o = sample.Offset[a];
+          side[a] = o > 0.0 ? 1 : (o < 0.0 ? -1 : 0);
+          const std::int64_t n = ijk[a] + side[a];
+          side[a] = n >= 0 && n < g.Dimensions[a] ? side[a] : 0;
+          const double gap = 0.5 - std::fabs(o);
+          gap2[a] = gap * gap;
+        }
+        for (int axes = 1; axes < 8; ++axes)
+        {
+          double reach2 = 0.0;
+          std::int64_t p[3];
+          bool possible = true;
+          for (int a = 0; a < 3; ++a)
           {
-            for (int dx = -1; dx <= 1; ++dx)
-            {
-              const std::int64_t p[3] = { ijk[0] + dx, ijk[1] + dy, ijk[2] + dz };
-              if ((dx | dy | dz) == 0 || p[0] < 0 || p[1] < 0 || p[2] < 0 ||
-                p[0] >= g.Dimensions[0] || p[1] >= g.Dimensions[1] || p[2] >= g.Dimensions[2])
-              {
-                continue;
-              }
-              // A neighbour cell farther than the largest disk cannot conflict.
-              const int d[3] = { dx, dy, dz };
-              double gap2 = 0.0;
-              for (int a = 0; a < 3; ++a)
-              {
-                const double gap = d[a] == 0 ? 0.0 : 0.5 - d[a] * sample.Offset[a];
-                gap2 += gap * gap;
-              }
-              if (gap2 >= PoissonStart * PoissonStart)
-              {
-                continue;
-              }
-              const bool sameBrick =
-                ((p[0] ^ ijk[0]) | (p[1] ^ ijk[1]) | (p[2] ^ ijk[2])) >> shift == 0;
-              const std::int64_t j = sameBrick
-                ? brickSample[static_cast<size_t>((p[0] & edgeMask) | (p[1] & edgeMask) << shift |
-                    (p[2] & edgeMask) << (2 * shift))]
-                : placedSample(findCell(g.SortKey(p)));
-              if (j >= 0)
-              {
-                const MeshSample& s = samples[static_cast<size_t>(j)];
-                neighbours.emplace_back(static_cast<double>(s.GridPoint[0]) + s.Offset[0],
-                  static_cast<double>(s.GridPoint[1]) + s.Offset[1],
-                  static_cast<double>(s.GridPoint[2]) + s.Offset[2]);
-              }
-            }
+            const bool moves = ((axes >> a) & 1) != 0;
+            possible = possible && (!moves || side[a] != 0);
+            reach2 += moves ? gap2[a] : 0.0;
+            p[a] = ijk[a] + (moves ? side[a] : 0);
+          }
+          if (!possible || reach2 >= PoissonStart * PoissonStart)
+          {
+            continue;
+          }
+          const bool sameBrick =
+            ((p[0] ^ ijk[0]) | (p[1] ^ ijk[1]) | (p[2] ^ ijk[2])) >> shift == 0;
+          const std::int64_t j = sameBrick
+            ? brickSample[static_cast<size_t>((p[0] & edgeMask) | (p[1] & edgeMask) << shift |
+                (p[2] & edgeMask) << (2 * shift))]
+            : placedSample(findCell(g.SortKey(p)));
+          if (j >= 0)
+          {
+            const MeshSample& s = samples[static_cast<size_t>(j)];
+            neighbours.emplace_back(static_cast<double>(s.GridPoint[0]) + s.Offset[0],
+              static_cast<double>(s.GridPoint[1]) + s.Offset[1],
+              static_cast<double>(s.GridPoint[2]) + s.Offset[2]);
           }
         }
         const Incidence* cb = incidences.get() + cellStart[static_cast<size_t>(c)];
