@@ -264,7 +264,7 @@ public:
       {
         FrameBrick& fb = all[static_cast<size_t>(b)];
         fb.Index = b;
-        if (this->Opt.SkipInvisibleBricks && this->In.VisibleEnds &&
+        if (this->Opt.SkipInvisibleBricks && !this->Opt.MaximumIntensity && this->In.VisibleEnds &&
           this->In.VisibleEnds[b] == this->In.BrickStarts[b])
         {
           reason[static_cast<size_t>(b)] = 1;
@@ -474,11 +474,21 @@ public:
       }
       this->RenderBrick(fb, y0, y1, rowStart, strip, stats);
     }
+    if (this->Opt.MaximumIntensity)
+    {
+      this->ResolveMaximum(p0, p1);
+    }
   }
 
   void RenderBrick(const FrameBrick& fb, int y0, int y1, std::vector<std::int64_t>& rowStart,
     StripState& strip, SplatStatistics& stats) const
   {
+    // Maximum intensity projection takes every sample, transparent or not.
+    if (this->Opt.MaximumIntensity)
+    {
+      this->RenderBrickSamples<false>(fb, y0, y1, rowStart, strip, stats, false);
+      return;
+    }
     // A brick whose samples are all visible is walked directly, not through its list.
     const std::int64_t b = fb.Index;
     const bool allVisible =
@@ -567,7 +577,9 @@ public:
       for (int j = 0; j < n; ++j)
       {
         ++warped;
-        splatted += this->Splat(batch.Sample[j], batch.Clip[j], batch.Screen[j], y0, y1, strip);
+        splatted += this->Opt.MaximumIntensity
+          ? this->SplatMaximum(batch.Sample[j], batch.Clip[j], batch.Screen[j], y0, y1)
+          : this->Splat(batch.Sample[j], batch.Clip[j], batch.Screen[j], y0, y1, strip);
         if (this->Opt.EarlyTermination && strip.Open <= 0)
         {
           return true;
@@ -734,8 +746,13 @@ public:
   /// The largest footprint radius (pixels) of any sample at 1/w = inv.
   float MaximumRadius(float inv) const
   {
-    return std::max(
-      this->DiskRadius(inv), GaussianRadius(this->SigmaPerCell * this->CellPixels * inv));
+    // A cell's image (maximum intensity projection) reaches half its diagonal from the
+    // sample, under 0.9 x SurfaceCellPixels.
+    const float cell = this->Opt.MaximumIntensity
+      ? static_cast<float>(this->SurfaceCellPixels) * inv
+      : 0.0f;
+    return std::max({ this->DiskRadius(inv), cell,
+      GaussianRadius(this->SigmaPerCell * this->CellPixels * inv) });
   }
 
   /// Warp a batch of samples of brick `fb` to clip coordinates. The samples are independent,
@@ -980,6 +997,109 @@ public:
         sx, sy, inverseSigma2, normalization, px0, px1, py0, py1, depth, alpha, colour(), strip);
     }
     return true;
+  }
+
+  /// Maximum intensity projection: sample i, warped to clip coordinates c and the screen,
+  /// offers its scalar to the pixels of rows [y0, y1) whose centres its projected cell covers
+  /// and that it is in front of; a pixel keeps the largest (the first of equals, in visibility
+  /// order) as (scalar, entry, material, 1), which ResolveMaximum turns into colour. Returns
+  /// whether the sample had a scalar to offer and a pixel in its box.
+  bool SplatMaximum(
+    std::int64_t i, const Float4& c, const Float4& screen, int y0, int y1) const
+  {
+    const float inv = screen[3];
+    if (!(inv > 0.0f))
+    {
+      return false;
+    }
+    const SplatSample& record = this->In.Samples[i];
+    const SplatMaterial& mat = this->In.Materials[record.Material];
+    if (!mat.IntensityColors || record.Intensity >= mat.IntensityEntries)
+    {
+      return false; // a surface, or no scalar
+    }
+    // The images of the cell's edges (pixels): the projection's derivative at the sample
+    // applied to each grid step. The cell's image is the set of sums of -1/2..1/2 of each,
+    // a zonotope: inside it iff |n_k . d| <= h_k for the normal n_k of each edge image k,
+    // h_k being half the sum of |n_k . e| over the three.
+    float ex[3], ey[3];
+    const float nx = c[0] * inv, ny = c[1] * inv;
+    for (int a = 0; a < 3; ++a)
+    {
+      const Float4 step = ToFloat4(this->Step[a]);
+      ex[a] = (step[0] - nx * step[3]) * inv * this->HalfWidth;
+      ey[a] = (step[1] - ny * step[3]) * inv * this->HalfHeight;
+    }
+    const int axes = this->In.BaseGrid.Dimension;
+    float h[3];
+    float reachX = 0.0f, reachY = 0.0f;
+    for (int k = 0; k < 3; ++k)
+    {
+      h[k] = 0.0f;
+      for (int a = 0; a < axes; ++a)
+      {
+        h[k] += 0.5f * std::fabs(-ey[k] * ex[a] + ex[k] * ey[a]);
+      }
+      reachX += k < axes ? 0.5f * std::fabs(ex[k]) : 0.0f;
+      reachY += k < axes ? 0.5f * std::fabs(ey[k]) : 0.0f;
+    }
+    const float sx = screen[0], sy = screen[1], depth = screen[2];
+    const Int4 box =
+      this->FootprintBox(sx, sy, std::min(64.0f, std::max(reachX, reachY)), y0, y1);
+    if (box[1] > box[3] || box[0] > box[2])
+    {
+      return false;
+    }
+    const float value =
+      static_cast<float>(mat.IntensityShift + record.Intensity * mat.IntensityStep);
+    const int width = this->Cam.Width;
+    for (int py = box[1]; py <= box[3]; ++py)
+    {
+      const float dy = static_cast<float>(py) - sy;
+      if (std::fabs(dy) > reachY)
+      {
+        continue;
+      }
+      const std::int64_t first = static_cast<std::int64_t>(py) * width;
+      for (int px = box[0]; px <= box[2]; ++px)
+      {
+        const float dx = static_cast<float>(px) - sx;
+        bool inside = std::fabs(dx) <= reachX;
+        for (int k = 0; k < axes && inside; ++k)
+        {
+          inside = std::fabs(-ey[k] * dx + ex[k] * dy) <= h[k];
+        }
+        if (!inside || (this->Cam.Depth && depth >= this->Cam.Depth[first + px]))
+        {
+          continue;
+        }
+        float* pixel = this->Image + 4 * (first + px);
+        if (pixel[3] == 0.0f || value > pixel[0])
+        {
+          pixel[0] = value;
+          pixel[1] = static_cast<float>(record.Intensity);
+          pixel[2] = static_cast<float>(record.Material);
+          pixel[3] = 1.0f;
+        }
+      }
+    }
+    return true;
+  }
+
+  /// The colour of each pixel [p0, p1) from the largest scalar it kept (SplatMaximum).
+  void ResolveMaximum(std::int64_t p0, std::int64_t p1) const
+  {
+    for (std::int64_t p = p0; p < p1; ++p)
+    {
+      float* pixel = this->Image + 4 * p;
+      if (pixel[3] == 0.0f)
+      {
+        continue; // nothing covered it: stays (0, 0, 0, 0)
+      }
+      const SplatMaterial& mat = this->In.Materials[static_cast<int>(pixel[2])];
+      const float* rgba = mat.IntensityColors + 4 * static_cast<std::int64_t>(pixel[1]);
+      std::copy(rgba, rgba + 4, pixel);
+    }
   }
 
   /// Whether a pixel of the rectangle can still take colour at this depth (with early

@@ -27,6 +27,12 @@
  *   nor a slab (one z of a brick) or a row of cells whose projected box is off the strip or
  *   behind opaque tiles, nor a small footprint over pixels that are opaque already, and a
  *   strip of the image stops when all its pixels are.
+ * - Maximum intensity projection (SplatOptions::MaximumIntensity): the same traversal, each
+ *   pixel keeping the largest scalar of the samples whose projected cell covers it, mapped
+ *   through the transfer functions at the end; order-independent, so nothing is skipped but
+ *   the frustum. A cell projects to a hexagon, the sum of its three edges' images (a
+ *   zonotope), tested exactly per pixel; the cells of a volume tile space, so their images
+ *   cover the volume's without holes or overlaps at any zoom.
  * - The depth buffer of the opaque geometry already drawn is respected per pixel.
  * - Threads work on horizontal strips of the image (two per thread, bounds at equal shares of
  *   the estimated work), each compositing every brick that covers it in the same order, so
@@ -48,6 +54,13 @@ struct SplatMaterial
   bool Surface = false; ///< disk footprint (surfaces, points) instead of a Gaussian (volumes)
   bool Shade = false;
   double Ambient = 0.1, Diffuse = 0.7, Specular = 0.2, SpecularPower = 10.0;
+  /// Maximum intensity projection: a sample's scalar is IntensityShift + Intensity x
+  /// IntensityStep (so that samples of different materials compare by their scalars), and the
+  /// pixel takes IntensityColors[4 Intensity ..] of the sample of the largest scalar:
+  /// premultiplied (r, g, b, a), IntensityEntries entries. Null: the material is not drawn then.
+  double IntensityShift = 0.0, IntensityStep = 1.0;
+  const float* IntensityColors = nullptr;
+  int IntensityEntries = 0;
 };
 
 /// What the renderer reads of a sample besides its position: one 16-byte record, so that
@@ -59,8 +72,11 @@ struct SplatSample
   std::uint8_t Color[3] = { 0, 0, 0 };   ///< rgb x 255 (the image is 8 bits per channel)
   std::uint8_t Material = 0;             ///< index into SplatInput::Materials
   std::int16_t Normal[3] = { 0, 0, 0 };  ///< unit normal x NormalScale
-  std::uint16_t Unused = 0;
+  /// The scalar as an entry of the material's IntensityColors (maximum intensity projection;
+  /// NoIntensity: none).
+  std::uint16_t Intensity = NoIntensity;
   static constexpr float NormalScale = 32767.0f;
+  static constexpr std::uint16_t NoIntensity = 0xFFFF;
 };
 
 struct SplatInput
@@ -119,6 +135,14 @@ struct SplatOptions
   double SurfaceLayerThickness = 2.0;
   /// Accumulated opacity at which a pixel counts as opaque.
   double OpaqueThreshold = 0.995;
+  /// Maximum intensity projection instead of "over": each pixel shows the sample of the
+  /// largest scalar whose cell, projected, covers the pixel's centre and that is in front of
+  /// the opaque geometry, coloured by its material's IntensityColors: what a ray caster with
+  /// nearest-neighbour interpolation shows. Every sample is visited, transparent or not (the
+  /// largest scalar may be one the transfer functions make transparent, as in VTK's ray
+  /// casters), so neither transparent bricks nor early termination skip anything; surface
+  /// materials (no IntensityColors) are not drawn.
+  bool MaximumIntensity = false;
 };
 
 struct SplatStatistics

@@ -145,6 +145,8 @@ struct vtkOBufferVolumeMapper::Internals
   std::vector<std::unique_ptr<Level>> Levels;
 
   std::vector<float> Image;
+  // Maximum intensity projection: per component, premultiplied RGBA per table entry.
+  std::vector<float> IntensityColors[MaximumComponents];
   std::vector<unsigned short> Display;
   std::vector<float> Depth;
   int ImageSize[2] = { 0, 0 };
@@ -365,6 +367,7 @@ void vtkOBufferVolumeMapper::PrepareLevel(Level& in)
           if (!std::isfinite(v))
           {
             key.K = key.Low = key.High = Level::NoScalar;
+            in.Samples[static_cast<size_t>(i)].Intensity = obuffer::SplatSample::NoIntensity;
             range.NonFinite = true;
             continue;
           }
@@ -383,6 +386,7 @@ void vtkOBufferVolumeMapper::PrepareLevel(Level& in)
             low = high = k;
           }
           key.K = static_cast<std::uint16_t>(k);
+          in.Samples[static_cast<size_t>(i)].Intensity = key.K;
           key.Low = static_cast<std::uint16_t>(low);
           key.High = static_cast<std::uint16_t>(high);
           range.K0 = std::min(range.K0, k);
@@ -625,7 +629,8 @@ vtkOBufferVolumeMapper::Level& vtkOBufferVolumeMapper::LevelFor(const obuffer::S
   Internals& internal = *this->Internal;
   Level& fine = *internal.Levels[0];
   this->LastLevel = 0;
-  if (!this->LevelOfDetail || fine.OBuffer->GetNumberOfSamples() == 0)
+  if (!this->LevelOfDetail || fine.OBuffer->GetNumberOfSamples() == 0 ||
+    this->BlendMode == vtkVolumeMapper::MAXIMUM_INTENSITY_BLEND)
   {
     return fine;
   }
@@ -734,9 +739,11 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
     vtkErrorMacro("The volume has no property.");
     return;
   }
-  if (this->BlendMode != vtkVolumeMapper::COMPOSITE_BLEND)
+  const bool maximum = this->BlendMode == vtkVolumeMapper::MAXIMUM_INTENSITY_BLEND;
+  if (this->BlendMode != vtkVolumeMapper::COMPOSITE_BLEND && !maximum)
   {
-    vtkWarningMacro("Only composite blending is implemented; rendering with it.");
+    vtkWarningMacro("Only composite and maximum intensity blending are implemented; rendering "
+                    "with composite.");
   }
 
   int width, height, x0, y0;
@@ -835,7 +842,42 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   }
   input.Samples = level.Samples.get();
   input.Normals = level.Normals;
-  input.Materials = level.Materials;
+  obuffer::SplatMaterial materials[MaximumComponents];
+  std::copy(level.Materials, level.Materials + MaximumComponents, materials);
+  if (maximum)
+  {
+    // Each volume component's colour and opacity over its table (the opacity as given: a
+    // maximum is not accumulated over a length).
+    for (int c = 0; c < level.MaterialsUsed; ++c)
+    {
+      std::vector<float>& table = in.IntensityColors[c];
+      table.clear();
+      if (this->SurfaceComponent[c])
+      {
+        continue;
+      }
+      const double lo = level.TableShift[c], hi = lo + (TableSize - 1) / level.TableScale[c];
+      std::vector<double> rgb(3 * TableSize), alpha(TableSize);
+      property->GetRGBTransferFunction(c)->GetTable(lo, hi, TableSize, rgb.data());
+      property->GetScalarOpacity(c)->GetTable(lo, hi, TableSize, alpha.data());
+      table.resize(4 * TableSize);
+      for (int k = 0; k < TableSize; ++k)
+      {
+        const double a = std::max(0.0, std::min(1.0, alpha[static_cast<size_t>(k)]));
+        for (int j = 0; j < 3; ++j)
+        {
+          table[static_cast<size_t>(4 * k + j)] = static_cast<float>(
+            a * std::max(0.0, std::min(1.0, rgb[static_cast<size_t>(3 * k + j)])));
+        }
+        table[static_cast<size_t>(4 * k + 3)] = static_cast<float>(a);
+      }
+      materials[c].IntensityShift = lo;
+      materials[c].IntensityStep = 1.0 / level.TableScale[c];
+      materials[c].IntensityColors = table.data();
+      materials[c].IntensityEntries = TableSize;
+    }
+  }
+  input.Materials = materials;
   input.NumberOfMaterials = level.MaterialsUsed;
   input.VisibleEnds = level.VisibleEnds.data();
   input.VisibleOffsets = level.VisibleOffsets.data();
@@ -847,6 +889,7 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   options.SkipInvisibleBricks = this->SkipTransparentBricks;
   options.VolumeFootprint = this->VolumeFootprint;
   options.SurfaceFootprint = this->SurfaceFootprint;
+  options.MaximumIntensity = maximum;
 
   in.Image.resize(static_cast<size_t>(4) * width * height);
   in.ImageSize[0] = width;

@@ -24,9 +24,14 @@
  * brick the new functions make transparent is left without looking at its samples (on the
  * whole 7 M-voxel cranium CT a frame after an edit costs about 15 % more than one without).
  *
- * Samples are composited front to back with "over" (blend mode composite); the depth buffer of
- * the opaque geometry drawn before is respected (IntermixIntersectingGeometry), with parallel
- * and perspective cameras, the camera inside the volume included. The four switches below are
+ * Samples are composited front to back with "over" (blend mode composite). With blend mode
+ * maximum intensity each pixel shows, through its component's colour and opacity functions,
+ * the largest scalar of the volume cells its ray crosses (a ray caster's maximum intensity
+ * projection with nearest-neighbour interpolation): opacity as given, no shading, surface
+ * components not drawn, and always at the input's resolution (a coarse level's averages would
+ * dim thin bright structures). The depth buffer of the opaque geometry drawn before is
+ * respected (IntermixIntersectingGeometry), with parallel and perspective cameras, the camera
+ * inside the volume included. The four switches below are
  * all on by default; each can be turned off to measure what it saves. The work is threaded with
  * vtkSMPTools; the image does not depend on the number of threads.
  *

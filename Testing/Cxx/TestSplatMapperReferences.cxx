@@ -6,9 +6,12 @@
 //  (c) the CT with a translucent surface inside it (merged into the O-buffer), against
 //      vtkGPUVolumeRayCastMapper with dual depth peeling for volumes;
 //  (d) the cranium CT with its own bone (opaque) and skin (translucent) surfaces merged, the
-//      hybrid scene of the demo, against the GPU ray caster with the surfaces as actors.
+//      hybrid scene of the demo, against the GPU ray caster with the surfaces as actors;
+//  (e) the CT by maximum intensity projection, against FixedPoint's.
 // PSNR thresholds are stated per case; the baselines use VTK 9.1's image difference at 10.
 #include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkFixedPointVolumeRayCastMapper.h"
 #include "vtkImageData.h"
 #include "vtkMergeOBuffers.h"
 #include "vtkNew.h"
@@ -246,4 +249,48 @@ TEST(SplatMapperReferences, CraniumWithBoneAndSkin)
   // 23.0 dB here: the bone and skin caps of the cut CT slab coincide and z-fight.
   Compare(ours, expected, "SplatCraniumBoneSkin",
     "(d) against the GPU ray caster with depth peeling", 22.0);
+}
+
+// (e) Maximum intensity projection of the whole CT (air kept: a maximum may be a transparent
+// sample's, so nothing is dropped) against FixedPoint's, with a grey ramp.
+TEST(SplatMapperReferences, MaximumIntensityAgainstFixedPoint)
+{
+  auto ct = Cranium();
+  vtkNew<vtkVolumeProperty> property;
+  vtkNew<vtkColorTransferFunction> grey;
+  grey->AddRGBPoint(-1000, 0, 0, 0);
+  grey->AddRGBPoint(2000, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> ramp;
+  ramp->AddPoint(-200, 0.0);
+  ramp->AddPoint(1500, 1.0);
+  property->SetColor(grey);
+  property->SetScalarOpacity(ramp);
+  property->SetInterpolationTypeToLinear();
+  double bounds[6];
+  ct->GetBounds(bounds);
+
+  Picture reference;
+  vtkNew<vtkFixedPointVolumeRayCastMapper> fixedPoint;
+  fixedPoint->SetInputData(ct);
+  fixedPoint->AutoAdjustSampleDistancesOff();
+  fixedPoint->SetSampleDistance(0.25);
+  fixedPoint->SetBlendModeToMaximumIntensity();
+  AddVolume(reference.Renderer, fixedPoint, property);
+  reference.Camera(bounds);
+  auto expected = reference.Pixels();
+
+  Picture ours;
+  vtkNew<vtkImageDataToOBuffer> convert;
+  convert->SetInputData(ct);
+  convert->Update();
+  auto mapper = AddSplats(ours.Renderer, convert->GetOutput(), property, {});
+  mapper->SetBlendModeToMaximumIntensity();
+  ours.Camera(bounds);
+  // 29.2 dB here (29.1 dB against FixedPoint with nearest-neighbour interpolation, which ours
+  // is: the largest scalar of the cells a pixel's ray crosses).
+  Compare(ours, expected, "SplatCtMaximumIntensity", "(e) against FixedPoint's MIP", 28.0);
+  // Every sample was visited (none skipped as transparent) and none was left out as occluded.
+  EXPECT_EQ(mapper->GetLastBricksTransparent(), 0);
+  EXPECT_EQ(mapper->GetLastBricksOccluded(), 0);
+  EXPECT_EQ(mapper->GetLastLevel(), 0);
 }

@@ -793,3 +793,61 @@ TEST(SplatMapperStability, EditsAndSkippingSwitchesClassifyAsAFreshMapper)
   edited.Mapper->SetGradientMagnitudeArrayName(nullptr);
   EXPECT_EQ(Coverage(edited.Render()), 0.0);
 }
+
+// Maximum intensity projection: the projected cells tile the image without holes, zoomed in
+// along an axis (where every layer projects onto the same lattice) and along a diagonal, and
+// a pixel shows the largest scalar of the cells its ray crosses, computed here from the
+// density itself.
+TEST(SplatMapperStability, MaximumIntensityCoversEveryPixelWithTheLargestScalar)
+{
+  auto ob = Ball();
+  Scene scene(ob);
+  vtkNew<vtkColorTransferFunction> grey;
+  grey->AddRGBPoint(0.0, 0, 0, 0);
+  grey->AddRGBPoint(3.0, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> opaque;
+  opaque->AddPoint(-1.0, 1.0);
+  opaque->AddPoint(4.0, 1.0);
+  scene.Property->SetColor(grey);
+  scene.Property->SetScalarOpacity(opaque);
+  scene.Mapper->SetBlendModeToMaximumIntensity();
+  const int w = 160;
+  // Along +z, parallel, 6 units across: a cell is about 27 pixels wide.
+  const double alongZ[3] = { 0, 0, 1 };
+  scene.View(alongZ, 120.0, true);
+  scene.Renderer->GetActiveCamera()->SetParallelScale(3.0);
+  const auto image = scene.Render();
+  ASSERT_TRUE(AllFinite(image));
+  EXPECT_EQ(Coverage(image), 1.0) << "a pixel inside the ball took no cell";
+  EXPECT_EQ(scene.Mapper->GetLastBricksOccluded(), 0);
+  // Pixel (px, py) looks down the column of grid points nearest its centre.
+  const double pixel = 6.0 / w;
+  for (int p : { 10, 93, 150 })
+  {
+    const double x = (p + 0.5 - 0.5 * w) * pixel, y = (60 + 0.5 - 0.5 * w) * pixel;
+    const double gx = std::floor(x) + 0.5, gy = std::floor(y) + 0.5; // grid points at k + 1/2
+    double largest = -1e300;
+    for (int k = 0; k < 48; ++k)
+    {
+      const double g[3] = { gx, gy, -23.5 + k };
+      const double r = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+      if (r <= 20.0)
+      {
+        const double blob =
+          std::exp(-((g[0] - 8) * (g[0] - 8) + g[1] * g[1] + g[2] * g[2]) / 30.0);
+        largest = std::max(largest, 1.0 - r / 20.0 + 2.0 * blob);
+      }
+    }
+    // Grey = scalar / 3, opacity 1; the 4096-entry table and 8-bit colour round.
+    EXPECT_NEAR(image[static_cast<size_t>(4 * (60 * w + p))], largest / 3.0, 0.006) << p;
+  }
+  // Along a diagonal, in perspective, zoomed into the ball's middle.
+  const double s = 1.0 / std::sqrt(3.0);
+  const double diagonal[3] = { s, s, s };
+  scene.View(diagonal, 120.0);
+  scene.Renderer->GetActiveCamera()->Zoom(8.0);
+  scene.Renderer->ResetCameraClippingRange();
+  const auto zoomed = scene.Render();
+  ASSERT_TRUE(AllFinite(zoomed));
+  EXPECT_EQ(Coverage(zoomed), 1.0);
+}
