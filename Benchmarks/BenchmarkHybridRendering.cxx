@@ -39,9 +39,16 @@
  *  8 ct_far:       the CT of case 1 from afar (zoom 0.5: cells of about half a pixel): ours
  *                  with its level of detail (the default) and at full resolution, in turns;
  *                  FixedPoint (default sample distance) on the same views.
+ *  9 mip:          maximum intensity projection of the whole CT (no voxel dropped), a grey
+ *                  ramp (the functions of TestSplatMapperReferences' case e). Ours;
+ *                  FixedPoint at its default sample distance and at 0.25 (the reference); the
+ *                  GPU ray caster (default sample distance).
  */
 #include "vtkActor.h"
 #include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkFixedPointVolumeRayCastMapper.h"
+#include "vtkGPUVolumeRayCastMapper.h"
 #include "vtkImageData.h"
 #include "vtkLinearSubdivisionFilter.h"
 #include "vtkMergeOBuffers.h"
@@ -690,6 +697,59 @@ int main(int argc, char* argv[])
       t->Extra += extra.str();
     }
     c.Methods = { lod.first, lod.second, fpTiming };
+    cases.push_back(c);
+  }
+
+  if (wanted(9))
+  {
+    std::cerr << "case 9: maximum intensity projection, whole CT\n";
+    vtkNew<vtkVolumeProperty> property;
+    vtkNew<vtkColorTransferFunction> grey;
+    grey->AddRGBPoint(-1000, 0, 0, 0);
+    grey->AddRGBPoint(2000, 1, 1, 1);
+    vtkNew<vtkPiecewiseFunction> ramp;
+    ramp->AddPoint(-200, 0.0);
+    ramp->AddPoint(1500, 1.0);
+    property->SetColor(grey);
+    property->SetScalarOpacity(ramp);
+    property->SetInterpolationTypeToLinear();
+    auto all = VolumeOBuffer(ct, nullptr);
+    Case c{ "mip", "fixed_point_sd0.25", "whole CT (no voxel dropped), grey ramp, blend mode "
+                                         "maximum intensity" };
+    c.Samples = all->GetNumberOfSamples();
+    auto fixedPointMip = [&](Scene& scene, double sampleDistance) {
+      vtkNew<vtkFixedPointVolumeRayCastMapper> mapper;
+      mapper->SetInputData(ct);
+      mapper->AutoAdjustSampleDistancesOff();
+      mapper->SetSampleDistance(sampleDistance);
+      mapper->SetBlendModeToMaximumIntensity();
+      obuffer_scene::AddVolume(scene.Renderer, mapper, property);
+    };
+    Scene reference(bounds, false);
+    fixedPointMip(reference, 0.25);
+    Timing ref = Orbit("fixed_point_sd0.25", reference);
+    Scene fp(bounds, false);
+    fixedPointMip(fp, 1.0);
+    Timing fpTiming = Orbit("fixed_point", fp);
+    Scene g(bounds, false);
+    {
+      vtkNew<vtkGPUVolumeRayCastMapper> mapper;
+      mapper->SetInputData(ct);
+      mapper->SetBlendModeToMaximumIntensity();
+      obuffer_scene::AddVolume(g.Renderer, mapper, property);
+    }
+    Timing gTiming = Orbit("gpu_ray_cast", g);
+    Ours ours(bounds, all, property, {});
+    ours.Mapper->SetBlendModeToMaximumIntensity();
+    Timing o = ours.Run("obuffer_splats");
+    for (Timing* t : { &ref, &fpTiming, &gTiming, &o })
+    {
+      t->PsnrToReference = Psnr(t->FirstView, ref.FirstView);
+    }
+    std::ostringstream extra;
+    extra << ", \"psnr_to_fixed_point_db\": " << Psnr(o.FirstView, fpTiming.FirstView);
+    o.Extra += extra.str();
+    c.Methods = { o, fpTiming, ref, gTiming };
     cases.push_back(c);
   }
 

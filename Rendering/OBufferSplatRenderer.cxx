@@ -264,8 +264,10 @@ public:
       {
         FrameBrick& fb = all[static_cast<size_t>(b)];
         fb.Index = b;
-        if (this->Opt.SkipInvisibleBricks && !this->Opt.MaximumIntensity && this->In.VisibleEnds &&
-          this->In.VisibleEnds[b] == this->In.BrickStarts[b])
+        const bool invisible = this->Opt.MaximumIntensity
+          ? this->In.BrickMaximum && std::isinf(this->In.BrickMaximum[b])
+          : this->In.VisibleEnds && this->In.VisibleEnds[b] == this->In.BrickStarts[b];
+        if (this->Opt.SkipInvisibleBricks && invisible)
         {
           reason[static_cast<size_t>(b)] = 1;
           continue;
@@ -352,7 +354,11 @@ public:
             ? center[a] * this->Cam.Direction[a]
             : (center[a] - this->Cam.Eye[a]) * (center[a] - this->Cam.Eye[a]);
         }
-        fb.SortKey = key;
+        // Maximum intensity projection needs no order; the largest scalars first leave the
+        // pixels of bricks of smaller ones full already (Dominated).
+        fb.SortKey = this->Opt.MaximumIntensity && this->In.BrickMaximum
+          ? -static_cast<double>(this->In.BrickMaximum[b])
+          : key;
         keep[static_cast<size_t>(b)] = 1;
       }
     });
@@ -466,8 +472,10 @@ public:
       {
         continue;
       }
-      if (this->Opt.EarlyTermination &&
-        (strip.Open <= 0 || strip.TilesOpaque<true>(fb.XMin, fb.XMax, fb.YMin, fb.YMax)))
+      const bool occluded = this->Opt.MaximumIntensity
+        ? this->In.BrickMaximum && this->Dominated(fb, y0, y1)
+        : strip.Open <= 0 || strip.TilesOpaque<true>(fb.XMin, fb.XMax, fb.YMin, fb.YMax);
+      if (this->Opt.EarlyTermination && occluded)
       {
         ++stats.BricksOccluded;
         continue;
@@ -1014,9 +1022,10 @@ public:
     }
     const SplatSample& record = this->In.Samples[i];
     const SplatMaterial& mat = this->In.Materials[record.Material];
-    if (!mat.IntensityColors || record.Intensity >= mat.IntensityEntries)
+    if (!mat.IntensityColors || record.Intensity >= mat.IntensityEntries ||
+      static_cast<int>(record.Intensity) <= mat.IntensityFloor)
     {
-      return false; // a surface, or no scalar
+      return false; // a surface, no scalar, or one that can only leave a pixel transparent
     }
     // The images of the cell's edges (pixels): the projection's derivative at the sample
     // applied to each grid step. The cell's image is the set of sums of -1/2..1/2 of each,
@@ -1074,12 +1083,34 @@ public:
           continue;
         }
         float* pixel = this->Image + 4 * (first + px);
-        if (pixel[3] == 0.0f || value > pixel[0])
+        if (pixel[3] == 0.0f || value > pixel[0] ||
+          (value == pixel[0] && record.Material < pixel[2]))
         {
           pixel[0] = value;
           pixel[1] = static_cast<float>(record.Intensity);
           pixel[2] = static_cast<float>(record.Material);
           pixel[3] = 1.0f;
+        }
+      }
+    }
+    return true;
+  }
+
+  /// Maximum intensity projection: whether every pixel of the strip's part of brick fb's
+  /// rectangle holds a scalar no sample of the brick can replace (larger than its maximum, or
+  /// equal and of material 0, which wins ties).
+  bool Dominated(const FrameBrick& fb, int y0, int y1) const
+  {
+    const float maximum = this->In.BrickMaximum[fb.Index];
+    const int width = this->Cam.Width;
+    for (int py = std::max(y0, fb.YMin); py <= std::min(y1 - 1, fb.YMax); ++py)
+    {
+      const float* pixel = this->Image + 4 * (static_cast<std::int64_t>(py) * width + fb.XMin);
+      for (int px = fb.XMin; px <= fb.XMax; ++px, pixel += 4)
+      {
+        if (pixel[3] == 0.0f || pixel[0] < maximum || (pixel[0] == maximum && pixel[2] > 0.0f))
+        {
+          return false;
         }
       }
     }

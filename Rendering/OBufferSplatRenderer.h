@@ -61,6 +61,10 @@ struct SplatMaterial
   double IntensityShift = 0.0, IntensityStep = 1.0;
   const float* IntensityColors = nullptr;
   int IntensityEntries = 0;
+  /// The entries up to this one are transparent, as is every entry below them: a sample
+  /// there can only be the maximum of a pixel that stays transparent, so it is left out
+  /// (-1: none).
+  int IntensityFloor = -1;
 };
 
 /// What the renderer reads of a sample besides its position: one 16-byte record, so that
@@ -105,6 +109,12 @@ struct SplatInput
   /// SkipInvisibleBricks; null: every brick and every sample is visited.
   const std::int64_t* VisibleEnds = nullptr; ///< NumberOfBricks entries
   const std::uint32_t* VisibleOffsets = nullptr;
+  /// Maximum intensity projection: per brick, the largest scalar of its samples above their
+  /// materials' IntensityFloor (-infinity: none, the brick is left out with
+  /// SkipInvisibleBricks). Bricks are then visited from the largest down, and one whose
+  /// rectangle's pixels all hold more already is left out with EarlyTermination. Null: every
+  /// brick is visited, in visibility order.
+  const float* BrickMaximum = nullptr;
 };
 
 struct SplatCamera
@@ -137,11 +147,12 @@ struct SplatOptions
   double OpaqueThreshold = 0.995;
   /// Maximum intensity projection instead of "over": each pixel shows the sample of the
   /// largest scalar whose cell, projected, covers the pixel's centre and that is in front of
-  /// the opaque geometry, coloured by its material's IntensityColors: what a ray caster with
-  /// nearest-neighbour interpolation shows. Every sample is visited, transparent or not (the
-  /// largest scalar may be one the transfer functions make transparent, as in VTK's ray
-  /// casters), so neither transparent bricks nor early termination skip anything; surface
-  /// materials (no IntensityColors) are not drawn.
+  /// the opaque geometry (equal scalars: the lower material), coloured by its material's
+  /// IntensityColors: what a ray caster with nearest-neighbour interpolation shows. The
+  /// largest scalar may be one the transfer functions make transparent (as in VTK's ray
+  /// casters), so transparent samples are visited too, except those at or below their
+  /// material's IntensityFloor; the skips are SplatInput::BrickMaximum's. Surface materials
+  /// (no IntensityColors) are not drawn.
   bool MaximumIntensity = false;
 };
 

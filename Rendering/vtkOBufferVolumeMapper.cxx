@@ -32,6 +32,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <new>
 #include <string>
@@ -145,8 +146,10 @@ struct vtkOBufferVolumeMapper::Internals
   std::vector<std::unique_ptr<Level>> Levels;
 
   std::vector<float> Image;
-  // Maximum intensity projection: per component, premultiplied RGBA per table entry.
+  // Maximum intensity projection: per component, premultiplied RGBA per table entry; per
+  // brick, the largest scalar that may show (obuffer::SplatInput::BrickMaximum).
   std::vector<float> IntensityColors[MaximumComponents];
+  std::vector<float> BrickMaximum;
   std::vector<unsigned short> Display;
   std::vector<float> Depth;
   int ImageSize[2] = { 0, 0 };
@@ -875,7 +878,30 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
       materials[c].IntensityStep = 1.0 / level.TableScale[c];
       materials[c].IntensityColors = table.data();
       materials[c].IntensityEntries = TableSize;
+      int floor = -1;
+      while (floor + 1 < TableSize && !(alpha[static_cast<size_t>(floor + 1)] > 0.0))
+      {
+        ++floor;
+      }
+      materials[c].IntensityFloor = floor;
     }
+    // Each brick's largest scalar above the floors, from its samples' table entries.
+    const vtkIdType nb = ob->GetNumberOfBricks();
+    in.BrickMaximum.assign(static_cast<size_t>(nb), -std::numeric_limits<float>::infinity());
+    for (vtkIdType b = 0; b < nb; ++b)
+    {
+      float& largest = in.BrickMaximum[static_cast<size_t>(b)];
+      for (int c = 0; c < level.MaterialsUsed; ++c)
+      {
+        const int k = level.BrickRanges[static_cast<size_t>(b * MaximumComponents + c)].K1;
+        if (materials[c].IntensityColors && k > materials[c].IntensityFloor)
+        {
+          largest = std::max(largest,
+            static_cast<float>(materials[c].IntensityShift + k * materials[c].IntensityStep));
+        }
+      }
+    }
+    input.BrickMaximum = in.BrickMaximum.data();
   }
   input.Materials = materials;
   input.NumberOfMaterials = level.MaterialsUsed;

@@ -69,8 +69,9 @@ public:
   ///@}
 
   ///@{
-  /// Never visit bricks whose scalar range the transfer functions make fully transparent.
-  /// Default on.
+  /// Never visit bricks whose scalar range the transfer functions make fully transparent
+  /// (maximum intensity: whose scalars lie where the opacity and all below it are zero, so
+  /// that they can only leave a pixel transparent). Default on.
   vtkSetMacro(SkipTransparentBricks, bool);
   vtkGetMacro(SkipTransparentBricks, bool);
   vtkBooleanMacro(SkipTransparentBricks, bool);
@@ -84,7 +85,9 @@ public:
   ///@}
 
   ///@{
-  /// Stop compositing where a pixel is opaque. Default on.
+  /// Stop compositing where a pixel is opaque (maximum intensity: leave out a brick whose
+  /// pixels all hold a larger scalar already; bricks go from the largest scalar down). Default
+  /// on.
   vtkSetMacro(EarlyTermination, bool);
   vtkGetMacro(EarlyTermination, bool);
   vtkBooleanMacro(EarlyTermination, bool);

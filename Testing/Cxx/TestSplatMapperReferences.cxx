@@ -34,8 +34,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace
 {
@@ -289,8 +291,21 @@ TEST(SplatMapperReferences, MaximumIntensityAgainstFixedPoint)
   // 29.2 dB here (29.1 dB against FixedPoint with nearest-neighbour interpolation, which ours
   // is: the largest scalar of the cells a pixel's ray crosses).
   Compare(ours, expected, "SplatCtMaximumIntensity", "(e) against FixedPoint's MIP", 28.0);
-  // Every sample was visited (none skipped as transparent) and none was left out as occluded.
+  EXPECT_EQ(mapper->GetLastLevel(), 0);
+  // The skips leave out bricks whose scalars can only leave pixels transparent (the air) and
+  // bricks whose pixels hold larger scalars already, and change no pixel.
+  EXPECT_GT(mapper->GetLastBricksTransparent(), 0);
+  EXPECT_GT(mapper->GetLastBricksOccluded(), 0);
+  int size[2];
+  const float* image = mapper->GetLastImage(size);
+  ASSERT_NE(image, nullptr);
+  const std::vector<float> skipping(image, image + 4 * size[0] * size[1]);
+  mapper->SkipTransparentBricksOff();
+  mapper->EarlyTerminationOff();
+  ours.Window->Render();
   EXPECT_EQ(mapper->GetLastBricksTransparent(), 0);
   EXPECT_EQ(mapper->GetLastBricksOccluded(), 0);
-  EXPECT_EQ(mapper->GetLastLevel(), 0);
+  image = mapper->GetLastImage(size);
+  ASSERT_NE(image, nullptr);
+  EXPECT_TRUE(std::equal(skipping.begin(), skipping.end(), image)) << "a skip changed a pixel";
 }

@@ -819,7 +819,6 @@ TEST(SplatMapperStability, MaximumIntensityCoversEveryPixelWithTheLargestScalar)
   const auto image = scene.Render();
   ASSERT_TRUE(AllFinite(image));
   EXPECT_EQ(Coverage(image), 1.0) << "a pixel inside the ball took no cell";
-  EXPECT_EQ(scene.Mapper->GetLastBricksOccluded(), 0);
   // Pixel (px, py) looks down the column of grid points nearest its centre.
   const double pixel = 6.0 / w;
   for (int p : { 10, 93, 150 })
