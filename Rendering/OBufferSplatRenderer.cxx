@@ -145,6 +145,10 @@ public:
         m[12 + a] * g.Spacing[a] };
     }
     this->StepX = ToFloat4(this->Step[0]);
+    for (int a = 0; a < 3; ++a)
+    {
+      this->StepFloat[a] = ToFloat4(this->Step[a]);
+    }
     const double edge = static_cast<double>(g.BrickEdge());
     for (int k = 0; k < 8; ++k)
     {
@@ -491,10 +495,11 @@ public:
   void RenderBrick(const FrameBrick& fb, int y0, int y1, std::vector<std::int64_t>& rowStart,
     StripState& strip, SplatStatistics& stats) const
   {
-    // Maximum intensity projection takes every sample, transparent or not.
+    // Maximum intensity projection takes transparent samples too, but those above the floor
+    // only (MayShow).
     if (this->Opt.MaximumIntensity)
     {
-      this->RenderBrickSamples<false>(fb, y0, y1, rowStart, strip, stats, false);
+      this->RenderBrickSamples<false>(fb, y0, y1, rowStart, strip, stats, true);
       return;
     }
     // A brick whose samples are all visible is walked directly, not through its list.
@@ -641,7 +646,7 @@ public:
         // Adds the k-th entry to the batch; true when a full batch made the strip opaque.
         auto enqueue = [&](std::int64_t k) {
           const std::int64_t i = sample(k);
-          if (transparent && !(this->In.Samples[i].Opacity > 0.0f))
+          if (transparent && !this->MayShow(this->In.Samples[i]))
           {
             return false;
           }
@@ -1007,6 +1012,19 @@ public:
     return true;
   }
 
+  /// Whether a sample can change a pixel: one that is not transparent, or with maximum
+  /// intensity projection one with a scalar above its material's floor (SplatMaterial).
+  bool MayShow(const SplatSample& record) const
+  {
+    if (!this->Opt.MaximumIntensity)
+    {
+      return record.Opacity > 0.0f;
+    }
+    const SplatMaterial& mat = this->In.Materials[record.Material];
+    return mat.IntensityColors && record.Intensity < mat.IntensityEntries &&
+      static_cast<int>(record.Intensity) > mat.IntensityFloor;
+  }
+
   /// Maximum intensity projection: sample i, warped to clip coordinates c and the screen,
   /// offers its scalar to the pixels of rows [y0, y1) whose centres its projected cell covers
   /// and that it is in front of; a pixel keeps the largest (the first of equals, in visibility
@@ -1022,11 +1040,6 @@ public:
     }
     const SplatSample& record = this->In.Samples[i];
     const SplatMaterial& mat = this->In.Materials[record.Material];
-    if (!mat.IntensityColors || record.Intensity >= mat.IntensityEntries ||
-      static_cast<int>(record.Intensity) <= mat.IntensityFloor)
-    {
-      return false; // a surface, no scalar, or one that can only leave a pixel transparent
-    }
     // The images of the cell's edges (pixels): the projection's derivative at the sample
     // applied to each grid step. The cell's image is the set of sums of -1/2..1/2 of each,
     // a zonotope: inside it iff |n_k . d| <= h_k for the normal n_k of each edge image k,
@@ -1035,7 +1048,7 @@ public:
     const float nx = c[0] * inv, ny = c[1] * inv;
     for (int a = 0; a < 3; ++a)
     {
-      const Float4 step = ToFloat4(this->Step[a]);
+      const Float4& step = this->StepFloat[a];
       ex[a] = (step[0] - nx * step[3]) * inv * this->HalfWidth;
       ey[a] = (step[1] - ny * step[3]) * inv * this->HalfHeight;
     }
@@ -1072,19 +1085,21 @@ public:
       const std::int64_t first = static_cast<std::int64_t>(py) * width;
       for (int px = box[0]; px <= box[2]; ++px)
       {
+        // Bricks come from the largest scalar down, so most pixels hold more already: that
+        // test first.
+        float* pixel = this->Image + 4 * (first + px);
+        if (pixel[3] != 0.0f &&
+          (value < pixel[0] || (value == pixel[0] && record.Material >= pixel[2])))
+        {
+          continue;
+        }
         const float dx = static_cast<float>(px) - sx;
         bool inside = std::fabs(dx) <= reachX;
         for (int k = 0; k < axes && inside; ++k)
         {
           inside = std::fabs(-ey[k] * dx + ex[k] * dy) <= h[k];
         }
-        if (!inside || (this->Cam.Depth && depth >= this->Cam.Depth[first + px]))
-        {
-          continue;
-        }
-        float* pixel = this->Image + 4 * (first + px);
-        if (pixel[3] == 0.0f || value > pixel[0] ||
-          (value == pixel[0] && record.Material < pixel[2]))
+        if (inside && !(this->Cam.Depth && depth >= this->Cam.Depth[first + px]))
         {
           pixel[0] = value;
           pixel[1] = static_cast<float>(record.Intensity);
@@ -1291,6 +1306,7 @@ private:
   Vec4 Origin;
   Vec4 Step[3];
   Float4 StepX;                                          // Step[0] in float
+  Float4 StepFloat[3];                                   // Step in float
   // Corners of the box of a brick's row of cells and of its slab (one z), from their first
   // grid point.
   Float4 RowCorners[8];
