@@ -6,8 +6,9 @@
 
 reads OUT_DIR/rendering.json (or the JSON given) and writes into OUT_DIR:
   rendering.png       frame time (median over the orbit) against image error (PSNR against the
-                      case's reference, higher is better) for every method of cases 1-3 and 8
-                      (8: the level of detail against full resolution), and the frame times of
+                      case's reference, higher is better) for every method of cases 1-3, 8 and 9
+                      (8: the level of detail against full resolution; 9: maximum intensity
+                      projection), and the frame times of
                       cases 4-7 as bars
   rendering_table.md  the numbers as Markdown tables, with the ratios the issue asks for
 Every number comes from the JSON.
@@ -37,8 +38,8 @@ def method(case, name):
 
 fig, axes = plt.subplots(1, 2, figsize=(13, 5))
 ax = axes[0]
-markers = {"ct": "o", "ct_bone": "s", "ct_bone_translucent": "^", "ct_far": "D"}
-for name in ("ct", "ct_bone", "ct_bone_translucent", "ct_far"):
+markers = {"ct": "o", "ct_bone": "s", "ct_bone_translucent": "^", "ct_far": "D", "mip": "P"}
+for name in ("ct", "ct_bone", "ct_bone_translucent", "ct_far", "mip"):
     if name not in cases:
         continue
     for m in cases[name]["methods"]:
@@ -56,7 +57,7 @@ for name in ("ct", "ct_bone", "ct_bone_translucent", "ct_far"):
 ax.set_xscale("log")
 ax.set_xlabel("median frame time over the orbit (ms, log)")
 ax.set_ylabel("PSNR against the case's reference (dB)")
-ax.set_title("Cases 1-3 and 8: time against error (blue: ours, red: VTK)\n"
+ax.set_title("Cases 1-3, 8 and 9: time against error (blue: ours, red: VTK)\n"
              "dotted: the references' own times")
 ax.grid(True, which="both", alpha=0.3)
 
@@ -157,6 +158,12 @@ lines.append("| (8) CT from afar: full resolution / level of detail %s (PSNR %s 
                 "%.1f" % far["psnr_db"] if far and "psnr_db" in far else "n/a", ratio(farFull, far)))
 lines.append("| (8) CT from afar: ours (level of detail) / FixedPoint | %s | |"
              % ratio(far, method("ct_far", "fixed_point"), paired=False))
+mip = method("mip", "obuffer_splats")
+lines.append("| (9) MIP, whole CT: ours / FixedPoint (PSNR %s dB to FixedPoint at 0.25) | %s | |"
+             % ("%.1f" % mip["psnr_db"] if mip and "psnr_db" in mip else "n/a",
+                ratio(mip, method("mip", "fixed_point"), paired=False)))
+lines.append("| (9) MIP, whole CT: ours / GPU ray caster | %s | |"
+             % ratio(mip, method("mip", "gpu_ray_cast"), paired=False))
 with open(os.path.join(out, "rendering_table.md"), "w") as f:
     f.write("\n".join(lines) + "\n")
 print("wrote %s and %s" % (os.path.join(out, "rendering.png"), os.path.join(out, "rendering_table.md")))

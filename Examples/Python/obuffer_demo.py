@@ -374,8 +374,8 @@ def hybrid(data, out, report):
     ct_prop.SetColor(0, color)
     ct_prop.SetScalarOpacity(0, opacity)
     ct_prop.SetInterpolationTypeToLinear()
-    window, _, _ = splat_window(volume.GetOutput(), ct_prop, [], size=512, elevation=-70,
-                                azimuth=30, background=(0, 0, 0))
+    window, ct_mapper, _ = splat_window(volume.GetOutput(), ct_prop, [], size=512,
+                                        elevation=-70, azimuth=30, background=(0, 0, 0))
     ours = median_frame(window)
     save_window(window, os.path.join(out, "cranium_ct_splats.png"))
     fixed = vtkFixedPointVolumeRayCastMapper()
@@ -407,6 +407,17 @@ def hybrid(data, out, report):
     theirs_edited = edited_frame(ray_window, opacity)
     report.append(f"- a frame right after an edit of the opacity function: splatting "
                   f"{ours_edited * 1e3:.0f} ms, FixedPoint {theirs_edited * 1e3:.0f} ms")
+    # Maximum intensity projection (vtkVolumeMapper's blend mode) of the same O-buffer: each
+    # pixel the largest value of the cells its ray crosses.
+    ct_mapper.SetBlendModeToMaximumIntensity()
+    ours_mip = median_frame(window)
+    save_window(window, os.path.join(out, "cranium_ct_mip_splats.png"))
+    fixed.SetBlendModeToMaximumIntensity()
+    theirs_mip = median_frame(ray_window)
+    save_window(ray_window, os.path.join(out, "cranium_ct_mip_fixed_point.png"))
+    report.append(f"- maximum intensity projection: splatting {ours_mip * 1e3:.0f} ms a frame "
+                  f"(cranium_ct_mip_splats.png), FixedPoint {theirs_mip * 1e3:.0f} ms "
+                  f"(cranium_ct_mip_fixed_point.png)")
 
 
 def main():
