@@ -1315,6 +1315,21 @@
         </Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="BlendMode"
+                         command="SetBlendMode"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry text="Composite" value="0" />
+          <Entry text="Maximum Intensity" value="1" />
+        </EnumerationDomain>
+        <Documentation>
+          Composite: the samples composited front to back with "over". Maximum Intensity: each
+          pixel shows the largest scalar of the volume cells its ray crosses, through the
+          colour map and opacity function (no shading; surface samples are not drawn).
+        </Documentation>
+      </IntVectorProperty>
+
       <DoubleVectorProperty name="Ambient"
                             command="SetAmbient"
                             number_of_elements="1"
@@ -1675,6 +1690,7 @@
                     panel_visibility="never" />
           <PropertyGroup label="O-Buffer Splats">
             <Property name="Shade" />
+            <Property name="BlendMode" />
             <Property name="ScalarOpacityUnitDistance"
                       panel_visibility="advanced" />
             <Property name="AutomaticSurfaceComponents"

@@ -408,6 +408,11 @@ void vtkOBufferSplatsRepresentation::SetEarlyTermination(bool value)
   this->Mapper->SetEarlyTermination(value);
 }
 
+void vtkOBufferSplatsRepresentation::SetBlendMode(int mode)
+{
+  this->Mapper->SetBlendMode(mode);
+}
+
 void vtkOBufferSplatsRepresentation::SetIntermixIntersectingGeometry(bool value)
 {
   this->Mapper->SetIntermixIntersectingGeometry(value);

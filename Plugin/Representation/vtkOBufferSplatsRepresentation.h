@@ -73,6 +73,8 @@ public:
   void SetSkipTransparentBricks(bool value);
   void SetCullOutsideFrustum(bool value);
   void SetEarlyTermination(bool value);
+  /// vtkVolumeMapper::COMPOSITE_BLEND (0, default) or MAXIMUM_INTENSITY_BLEND (1).
+  void SetBlendMode(int mode);
   void SetIntermixIntersectingGeometry(bool value);
   void SetVolumeFootprint(double value);
   void SetSurfaceFootprint(double value);

@@ -21,7 +21,9 @@ functions) and the plugin under test:
      the splats are drawn after the peeling (SplatsDrawnInOverlay) and the image equals the
      one with depth peeling for volumes off;
  (e) O-Buffer Splats on polygonal data that is not an O-buffer gives an error and draws no
-     splats.
+     splats;
+ (f) a volume (the Wavelet through Volume To O-Buffer) with BlendMode Maximum Intensity shows
+     the largest value's colour where the ray meets the peak, and differs from Composite.
 A representation that draws nothing fails (b), (c) and the baseline comparison. Any failed
 check makes pvpython exit non-zero, so ctest reports the test as failed.
 """
@@ -408,6 +410,52 @@ check(any("not one" in e for e in errors),
 mesh_stats = statistics(mesh_display)
 check(mesh_stats["NumberOfSplatSamples"] == 0,
       "O-Buffer Splats drew %d samples of a plain mesh" % mesh_stats["NumberOfSplatSamples"])
+
+# ---------------------------------------------------------------------------------------------
+# (f) Blend mode: a volume (ParaView's Wavelet through Volume To O-Buffer), coloured by RTData
+# with Cool to Warm and an opacity ramp. With Maximum Intensity the centre pixel shows the
+# largest value along its ray (near the Wavelet's peak, at its centre): the map's red end,
+# almost opaque; composited it mixes the colours along the ray (a pale grey-pink here).
+VolumeToOBuffer = globals()["VolumeToOBuffer"]
+wavelet_source = globals()["Wavelet"]()
+volume = VolumeToOBuffer(Input=wavelet_source, Scalars=["POINTS", "RTData"])
+volume.UpdatePipeline()
+for error in take_errors():
+    check(False, "Volume To O-Buffer: " + error)
+volume_view = render_view()
+volume_display = Show(volume, volume_view)
+check(volume_display.Representation == "O-Buffer Splats",
+      "the default representation of Volume To O-Buffer's output is %s"
+      % volume_display.Representation)
+check("Maximum Intensity" in volume_display.GetProperty("BlendMode").Available,
+      "BlendMode offers %s" % volume_display.GetProperty("BlendMode").Available)
+ColorBy(volume_display, ("POINTS", "RTData"))
+volume_display.RescaleTransferFunctionToDataRange(False, True)
+rt_lut = GetColorTransferFunction("RTData")
+rt_lut.ApplyPreset("Cool to Warm", True)
+rt_range = volume.GetDataInformation().GetPointDataInformation().GetArrayInformation(
+    "RTData").GetComponentRange(0)
+rt_pwf = GetOpacityTransferFunction("RTData")
+rt_pwf.Points = [rt_range[0], 0.0, 0.5, 0.0, rt_range[1], 1.0, 0.5, 0.0]
+volume_view.ResetCamera()
+blended = {}
+for mode in ("Composite", "Maximum Intensity"):
+    volume_display.BlendMode = mode
+    Render(volume_view)
+    name = "ParaViewOBufferSplats%s.png" % mode.replace(" ", "")
+    blended[mode] = screenshot(volume_view, name)
+    check(statistics(volume_display)["NumberOfSamplesSplatted"] > 0,
+          "%s: no sample was splatted" % mode)
+for error in take_errors():
+    check(False, "blend modes: " + error)
+centre = {mode: pixels[SIZE // 2, SIZE // 2] for mode, (_, pixels) in blended.items()}
+mip = centre["Maximum Intensity"]
+check(mip[0] > 0.6 and mip[0] > mip[1] + 0.3 and mip[0] > mip[2] + 0.3,
+      "Maximum Intensity: the centre pixel %s is not of Cool to Warm's red end" % mip)
+check(thresholded_error(blended["Composite"][0], blended["Maximum Intensity"][0])
+      > 10.0 * args.threshold, "Maximum Intensity drew the same image as Composite")
+print("(f) blend modes: centre pixel composite %s, maximum intensity %s"
+      % (centre["Composite"], mip), flush=True)
 
 for error in take_errors():
     check(False, "unexpected error: " + error)
