@@ -32,7 +32,8 @@
  *   through the transfer functions at the end; order-independent, so nothing is skipped but
  *   the frustum. A cell projects to a hexagon, the sum of its three edges' images (a
  *   zonotope), tested exactly per pixel; the cells of a volume tile space, so their images
- *   cover the volume's without holes or overlaps at any zoom.
+ *   cover the volume's without holes or overlaps at any zoom (a cell's image is cut 64 pixels
+ *   from its sample, which only the cells right at the eye reach).
  * - The depth buffer of the opaque geometry already drawn is respected per pixel.
  * - Threads work on horizontal strips of the image (two per thread, bounds at equal shares of
  *   the estimated work), each compositing every brick that covers it in the same order, so

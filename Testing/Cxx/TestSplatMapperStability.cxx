@@ -849,4 +849,11 @@ TEST(SplatMapperStability, MaximumIntensityCoversEveryPixelWithTheLargestScalar)
   const auto zoomed = scene.Render();
   ASSERT_TRUE(AllFinite(zoomed));
   EXPECT_EQ(Coverage(zoomed), 1.0);
+  // The camera inside the ball, near plane at the samples: the cells around the eye project
+  // larger than the footprint's limit (64 pixels), but every ray crosses smaller ones.
+  scene.View(diagonal, 0.5);
+  scene.Renderer->GetActiveCamera()->SetClippingRange(1e-3, 500);
+  const auto inside = scene.Render();
+  ASSERT_TRUE(AllFinite(inside));
+  EXPECT_EQ(Coverage(inside), 1.0);
 }
