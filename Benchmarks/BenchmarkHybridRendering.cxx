@@ -46,9 +46,6 @@
  */
 #include "vtkActor.h"
 #include "vtkCamera.h"
-#include "vtkColorTransferFunction.h"
-#include "vtkFixedPointVolumeRayCastMapper.h"
-#include "vtkGPUVolumeRayCastMapper.h"
 #include "vtkImageData.h"
 #include "vtkLinearSubdivisionFilter.h"
 #include "vtkMergeOBuffers.h"
@@ -704,40 +701,20 @@ int main(int argc, char* argv[])
   {
     std::cerr << "case 9: maximum intensity projection, whole CT\n";
     vtkNew<vtkVolumeProperty> property;
-    vtkNew<vtkColorTransferFunction> grey;
-    grey->AddRGBPoint(-1000, 0, 0, 0);
-    grey->AddRGBPoint(2000, 1, 1, 1);
-    vtkNew<vtkPiecewiseFunction> ramp;
-    ramp->AddPoint(-200, 0.0);
-    ramp->AddPoint(1500, 1.0);
-    property->SetColor(grey);
-    property->SetScalarOpacity(ramp);
-    property->SetInterpolationTypeToLinear();
+    obuffer_scene::MipFunctions(property);
     auto all = VolumeOBuffer(ct, nullptr);
     Case c{ "mip", "fixed_point_sd0.25", "whole CT (no voxel dropped), grey ramp, blend mode "
                                          "maximum intensity" };
     c.Samples = all->GetNumberOfSamples();
-    auto fixedPointMip = [&](Scene& scene, double sampleDistance) {
-      vtkNew<vtkFixedPointVolumeRayCastMapper> mapper;
-      mapper->SetInputData(ct);
-      mapper->AutoAdjustSampleDistancesOff();
-      mapper->SetSampleDistance(sampleDistance);
-      mapper->SetBlendModeToMaximumIntensity();
-      obuffer_scene::AddVolume(scene.Renderer, mapper, property);
-    };
+    const int mip = vtkVolumeMapper::MAXIMUM_INTENSITY_BLEND;
     Scene reference(bounds, false);
-    fixedPointMip(reference, 0.25);
+    obuffer_scene::AddFixedPoint(reference.Renderer, ct, property, 0.25, mip);
     Timing ref = Orbit("fixed_point_sd0.25", reference);
     Scene fp(bounds, false);
-    fixedPointMip(fp, 1.0);
+    obuffer_scene::AddFixedPoint(fp.Renderer, ct, property, 1.0, mip);
     Timing fpTiming = Orbit("fixed_point", fp);
     Scene g(bounds, false);
-    {
-      vtkNew<vtkGPUVolumeRayCastMapper> mapper;
-      mapper->SetInputData(ct);
-      mapper->SetBlendModeToMaximumIntensity();
-      obuffer_scene::AddVolume(g.Renderer, mapper, property);
-    }
+    obuffer_scene::AddGpuRayCaster(g.Renderer, ct, property, 0.0, mip);
     Timing gTiming = Orbit("gpu_ray_cast", g);
     Ours ours(bounds, all, property, {});
     ours.Mapper->SetBlendModeToMaximumIntensity();

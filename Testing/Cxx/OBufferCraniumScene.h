@@ -88,6 +88,21 @@ inline void CtFunctions(vtkVolumeProperty* property, int component)
   property->SetInterpolationTypeToLinear();
 }
 
+/// Functions for a maximum intensity projection of the CT: a grey ramp over its values,
+/// opacity 0 below -200 HU rising to 1 at 1500 (bone).
+inline void MipFunctions(vtkVolumeProperty* property)
+{
+  vtkNew<vtkColorTransferFunction> grey;
+  grey->AddRGBPoint(-1000, 0, 0, 0);
+  grey->AddRGBPoint(2000, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> ramp;
+  ramp->AddPoint(-200, 0.0);
+  ramp->AddPoint(1500, 1.0);
+  property->SetColor(grey);
+  property->SetScalarOpacity(ramp);
+  property->SetInterpolationTypeToLinear();
+}
+
 /// A surface component: one colour and one opacity for every scalar.
 inline void SurfaceFunctions(
   vtkVolumeProperty* property, int component, double r, double g, double b, double alpha)
@@ -114,21 +129,23 @@ inline void AddVolume(
 
 /// VTK's CPU ray caster on `image` at a fixed sample distance (no interactive adjustment).
 inline void AddFixedPoint(vtkRenderer* renderer, vtkImageData* image, vtkVolumeProperty* property,
-  double sampleDistance)
+  double sampleDistance, int blendMode = vtkVolumeMapper::COMPOSITE_BLEND)
 {
   vtkNew<vtkFixedPointVolumeRayCastMapper> mapper;
   mapper->SetInputData(image);
   mapper->AutoAdjustSampleDistancesOff();
   mapper->SetSampleDistance(sampleDistance);
+  mapper->SetBlendMode(blendMode);
   AddVolume(renderer, mapper, property);
 }
 
 /// VTK's GPU ray caster on `image`; sampleDistance 0 keeps its default (automatic).
 inline void AddGpuRayCaster(vtkRenderer* renderer, vtkImageData* image, vtkVolumeProperty* property,
-  double sampleDistance)
+  double sampleDistance, int blendMode = vtkVolumeMapper::COMPOSITE_BLEND)
 {
   vtkNew<vtkGPUVolumeRayCastMapper> mapper;
   mapper->SetInputData(image);
+  mapper->SetBlendMode(blendMode);
   if (sampleDistance > 0.0)
   {
     mapper->AutoAdjustSampleDistancesOff();

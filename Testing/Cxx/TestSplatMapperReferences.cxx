@@ -10,8 +10,6 @@
 //  (e) the CT by maximum intensity projection, against FixedPoint's.
 // PSNR thresholds are stated per case; the baselines use VTK 9.1's image difference at 10.
 #include "vtkCamera.h"
-#include "vtkColorTransferFunction.h"
-#include "vtkFixedPointVolumeRayCastMapper.h"
 #include "vtkImageData.h"
 #include "vtkMergeOBuffers.h"
 #include "vtkNew.h"
@@ -259,25 +257,13 @@ TEST(SplatMapperReferences, MaximumIntensityAgainstFixedPoint)
 {
   auto ct = Cranium();
   vtkNew<vtkVolumeProperty> property;
-  vtkNew<vtkColorTransferFunction> grey;
-  grey->AddRGBPoint(-1000, 0, 0, 0);
-  grey->AddRGBPoint(2000, 1, 1, 1);
-  vtkNew<vtkPiecewiseFunction> ramp;
-  ramp->AddPoint(-200, 0.0);
-  ramp->AddPoint(1500, 1.0);
-  property->SetColor(grey);
-  property->SetScalarOpacity(ramp);
-  property->SetInterpolationTypeToLinear();
+  MipFunctions(property);
   double bounds[6];
   ct->GetBounds(bounds);
 
   Picture reference;
-  vtkNew<vtkFixedPointVolumeRayCastMapper> fixedPoint;
-  fixedPoint->SetInputData(ct);
-  fixedPoint->AutoAdjustSampleDistancesOff();
-  fixedPoint->SetSampleDistance(0.25);
-  fixedPoint->SetBlendModeToMaximumIntensity();
-  AddVolume(reference.Renderer, fixedPoint, property);
+  AddFixedPoint(
+    reference.Renderer, ct, property, 0.25, vtkVolumeMapper::MAXIMUM_INTENSITY_BLEND);
   reference.Camera(bounds);
   auto expected = reference.Pixels();
 
