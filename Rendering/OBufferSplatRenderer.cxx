@@ -1027,9 +1027,9 @@ public:
 
   /// Maximum intensity projection: sample i, warped to clip coordinates c and the screen,
   /// offers its scalar to the pixels of rows [y0, y1) whose centres its projected cell covers
-  /// and that it is in front of; a pixel keeps the largest (the first of equals, in visibility
-  /// order) as (scalar, entry, material, 1), which ResolveMaximum turns into colour. Returns
-  /// whether the sample had a scalar to offer and a pixel in its box.
+  /// and that it is in front of; a pixel keeps the largest (of equals, the lower material's,
+  /// so that the order does not matter) as (scalar, entry, material, 1), which ResolveMaximum
+  /// turns into colour. Returns whether the sample had a pixel in its box.
   bool SplatMaximum(
     std::int64_t i, const Float4& c, const Float4& screen, int y0, int y1) const
   {
