@@ -2,7 +2,9 @@
 // vtkOBufferVolumeMapper on a synthetic volume: every view direction (ties in the visibility
 // order), the camera inside the volume, a near plane at the samples, extreme zoom, a parallel
 // camera; the switches change the work, not the image; the depth buffer of opaque geometry
-// hides what is behind it; the same image on 1 and 2 threads.
+// hides what is behind it; the same image on 1 and 2 threads; maximum intensity projection
+// covers every pixel with the largest scalar; an unsupported blend mode warns.
+#include "OBufferTestUtilities.h"
 #include "vtkActor.h"
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
@@ -856,4 +858,23 @@ TEST(SplatMapperStability, MaximumIntensityCoversEveryPixelWithTheLargestScalar)
   const auto inside = scene.Render();
   ASSERT_TRUE(AllFinite(inside));
   EXPECT_EQ(Coverage(inside), 1.0);
+}
+
+// A blend mode the mapper does not implement (minimum intensity) is said so once per frame and
+// drawn as composite, pixel for pixel.
+TEST(SplatMapperStability, UnsupportedBlendModeWarnsAndComposites)
+{
+  auto ob = Ball();
+  Scene scene(ob);
+  const double d[3] = { 0.3, 0.4, 0.866 };
+  scene.View(d, 120.0);
+  const auto composite = scene.Render();
+  vtkNew<obuffer_test::ErrorObserver> observer;
+  observer->Watch(scene.Mapper);
+  scene.Mapper->SetBlendModeToMinimumIntensity();
+  const auto minimum = scene.Render();
+  EXPECT_EQ(observer->Errors, 0);
+  EXPECT_EQ(observer->Warnings, 1);
+  EXPECT_NE(observer->LastWarning.find("composite"), std::string::npos) << observer->LastWarning;
+  EXPECT_EQ(minimum, composite);
 }
