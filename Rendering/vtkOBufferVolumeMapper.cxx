@@ -123,6 +123,12 @@ struct vtkOBufferVolumeMapper::Level
   // renderer visits such bricks, with SkipTransparentBricks off; otherwise left as they were).
   bool ClassifiedEveryBrick = false;
   obuffer::SplatMaterial Materials[MaximumComponents];
+  // Maximum intensity projection, from the classification: per volume component, premultiplied
+  // RGBA per table entry (the opacity as given: a maximum is not accumulated over a length),
+  // which the materials point to; per brick, the largest scalar that may show
+  // (obuffer::SplatInput::BrickMaximum).
+  std::vector<float> IntensityColors[MaximumComponents];
+  std::vector<float> BrickMaximum;
   int MaterialsUsed = 1; // 1 + the largest material index of a sample
   // How many times Classify has run on this level.
   std::uint64_t Classifications = 0;
@@ -146,10 +152,6 @@ struct vtkOBufferVolumeMapper::Internals
   std::vector<std::unique_ptr<Level>> Levels;
 
   std::vector<float> Image;
-  // Maximum intensity projection: per component, premultiplied RGBA per table entry; per
-  // brick, the largest scalar that may show (obuffer::SplatInput::BrickMaximum).
-  std::vector<float> IntensityColors[MaximumComponents];
-  std::vector<float> BrickMaximum;
   std::vector<unsigned short> Display;
   std::vector<float> Depth;
   int ImageSize[2] = { 0, 0 };
@@ -481,6 +483,50 @@ void vtkOBufferVolumeMapper::Classify(Level& in, vtkVolumeProperty* property, bo
     m.Specular = property->GetSpecular(c);
     m.SpecularPower = property->GetSpecularPower(c);
     in.ClassifiedSurface[c] = this->SurfaceComponent[c];
+    std::vector<float>& intensity = in.IntensityColors[c];
+    intensity.clear();
+    m.IntensityColors = nullptr;
+    if (this->SurfaceComponent[c])
+    {
+      continue;
+    }
+    intensity.resize(4 * TableSize);
+    for (int k = 0; k < TableSize; ++k)
+    {
+      const double a = std::max(0.0, std::min(1.0, alpha[static_cast<size_t>(k)]));
+      for (int j = 0; j < 3; ++j)
+      {
+        intensity[static_cast<size_t>(4 * k + j)] = static_cast<float>(
+          a * std::max(0.0, std::min(1.0, rgb[static_cast<size_t>(3 * k + j)])));
+      }
+      intensity[static_cast<size_t>(4 * k + 3)] = static_cast<float>(a);
+    }
+    m.IntensityFloor = -1;
+    while (m.IntensityFloor + 1 < TableSize &&
+      !(alpha[static_cast<size_t>(m.IntensityFloor + 1)] > 0.0))
+    {
+      ++m.IntensityFloor;
+    }
+    m.IntensityShift = lo;
+    m.IntensityStep = 1.0 / in.TableScale[c];
+    m.IntensityColors = intensity.data();
+    m.IntensityEntries = TableSize;
+  }
+  // Each brick's largest scalar above the floors, from its samples' table entries.
+  in.BrickMaximum.assign(static_cast<size_t>(ob->GetNumberOfBricks()),
+    -std::numeric_limits<float>::infinity());
+  for (size_t b = 0; b < in.BrickMaximum.size(); ++b)
+  {
+    for (int c = 0; c < MaximumComponents; ++c)
+    {
+      const obuffer::SplatMaterial& m = in.Materials[c];
+      const int k = in.BrickRanges[b * MaximumComponents + static_cast<size_t>(c)].K1;
+      if (m.IntensityColors && k > m.IntensityFloor)
+      {
+        in.BrickMaximum[b] = std::max(in.BrickMaximum[b],
+          static_cast<float>(m.IntensityShift + k * m.IntensityStep));
+      }
+    }
   }
   std::vector<double> inverseCount(TableSize);
   for (int d = 0; d < TableSize; ++d)
@@ -845,65 +891,8 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   }
   input.Samples = level.Samples.get();
   input.Normals = level.Normals;
-  obuffer::SplatMaterial materials[MaximumComponents];
-  std::copy(level.Materials, level.Materials + MaximumComponents, materials);
-  if (maximum)
-  {
-    // Each volume component's colour and opacity over its table (the opacity as given: a
-    // maximum is not accumulated over a length).
-    for (int c = 0; c < level.MaterialsUsed; ++c)
-    {
-      std::vector<float>& table = in.IntensityColors[c];
-      table.clear();
-      if (this->SurfaceComponent[c])
-      {
-        continue;
-      }
-      const double lo = level.TableShift[c], hi = lo + (TableSize - 1) / level.TableScale[c];
-      std::vector<double> rgb(3 * TableSize), alpha(TableSize);
-      property->GetRGBTransferFunction(c)->GetTable(lo, hi, TableSize, rgb.data());
-      property->GetScalarOpacity(c)->GetTable(lo, hi, TableSize, alpha.data());
-      table.resize(4 * TableSize);
-      for (int k = 0; k < TableSize; ++k)
-      {
-        const double a = std::max(0.0, std::min(1.0, alpha[static_cast<size_t>(k)]));
-        for (int j = 0; j < 3; ++j)
-        {
-          table[static_cast<size_t>(4 * k + j)] = static_cast<float>(
-            a * std::max(0.0, std::min(1.0, rgb[static_cast<size_t>(3 * k + j)])));
-        }
-        table[static_cast<size_t>(4 * k + 3)] = static_cast<float>(a);
-      }
-      materials[c].IntensityShift = lo;
-      materials[c].IntensityStep = 1.0 / level.TableScale[c];
-      materials[c].IntensityColors = table.data();
-      materials[c].IntensityEntries = TableSize;
-      int floor = -1;
-      while (floor + 1 < TableSize && !(alpha[static_cast<size_t>(floor + 1)] > 0.0))
-      {
-        ++floor;
-      }
-      materials[c].IntensityFloor = floor;
-    }
-    // Each brick's largest scalar above the floors, from its samples' table entries.
-    const vtkIdType nb = ob->GetNumberOfBricks();
-    in.BrickMaximum.assign(static_cast<size_t>(nb), -std::numeric_limits<float>::infinity());
-    for (vtkIdType b = 0; b < nb; ++b)
-    {
-      float& largest = in.BrickMaximum[static_cast<size_t>(b)];
-      for (int c = 0; c < level.MaterialsUsed; ++c)
-      {
-        const int k = level.BrickRanges[static_cast<size_t>(b * MaximumComponents + c)].K1;
-        if (materials[c].IntensityColors && k > materials[c].IntensityFloor)
-        {
-          largest = std::max(largest,
-            static_cast<float>(materials[c].IntensityShift + k * materials[c].IntensityStep));
-        }
-      }
-    }
-    input.BrickMaximum = in.BrickMaximum.data();
-  }
-  input.Materials = materials;
+  input.Materials = level.Materials;
+  input.BrickMaximum = maximum ? level.BrickMaximum.data() : nullptr;
   input.NumberOfMaterials = level.MaterialsUsed;
   input.VisibleEnds = level.VisibleEnds.data();
   input.VisibleOffsets = level.VisibleOffsets.data();
