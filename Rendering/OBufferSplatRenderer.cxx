@@ -35,6 +35,12 @@ inline Vec4 Scale(const Vec4& a, double s)
   return { a[0] * s, a[1] * s, a[2] * s, a[3] * s };
 }
 
+constexpr double Pi = 3.14159265358979323846;
+/// The share of a 2D Gaussian's integral in the footprint, the square of +-2 sigma, erf(sqrt 2)^2
+/// (0.911): a kernel normalized by the full integral makes a layer of samples sum to 0.911
+/// only, which cost 0.15 dB against FixedPoint and 5 % of the CT frame's time (later opacity).
+const double GaussianMassInFootprint = std::pow(std::erf(std::sqrt(2.0)), 2);
+
 /// exp(-x/2) for x = d^2 / sigma^2 in [0, 4], tabulated (the footprint ends at 2 sigma).
 struct GaussianTable
 {
@@ -217,8 +223,8 @@ public:
     this->SigmaPerCell = static_cast<float>(0.6 * opt.VolumeFootprint);
     this->InverseSigmaPerCell2 =
       static_cast<float>(1.0 / std::pow(0.6 * opt.VolumeFootprint * std::max(sx, sy) * h, 2));
-    this->GaussianWeight =
-      static_cast<float>(1.0 / (2.0 * 3.14159265358979 * std::pow(0.6 * opt.VolumeFootprint, 2)));
+    this->GaussianWeight = static_cast<float>(
+      1.0 / (2.0 * Pi * std::pow(0.6 * opt.VolumeFootprint, 2) * GaussianMassInFootprint));
     this->HalfWidth = 0.5f * static_cast<float>(cam.Width);
     this->HalfHeight = 0.5f * static_cast<float>(cam.Height);
     // Surface layers (CompositeDisk): distance along the view is measured by clip w (perspective)
@@ -912,7 +918,7 @@ public:
     else
     {
       // Normalized over the projected cell, so a layer of samples sums to one: the weight is
-      // cell^2 / (2 pi sigma^2), a constant unless sigma is held at half a pixel.
+      // cell^2 over the footprint's integral, a constant unless sigma is held at half a pixel.
       const float cell = this->CellPixels * inv; // projected cell size, pixels
       const float sigma = this->SigmaPerCell * cell;
       radius = GaussianRadius(sigma);
@@ -924,7 +930,7 @@ public:
       else
       {
         inverseSigma2 = 4.0f;
-        normalization = std::min(1.0f, cell * cell * (4.0f / (2.0f * 3.14159265f)));
+        normalization = std::min(1.0f, cell * cell * this->HeldSigmaWeight);
       }
     }
     const Int4 box = this->FootprintBox(sx, sy, radius, y0, y1);
@@ -1330,7 +1336,9 @@ private:
   float DiskPixels = 1.0f;        // surface disk radius at w = 1
   float SigmaPerCell = 0.45f;     // Gaussian sigma per projected cell
   float InverseSigmaPerCell2 = 1.0f; // 1 / (SigmaPerCell CellPixels)^2
-  float GaussianWeight = 1.0f;       // 1 / (2 pi SigmaPerCell^2): the kernel's normalization
+  float GaussianWeight = 1.0f; // the kernel's normalization: 1 / its integral over a cell^2
+  // The same per pixel^2 of cell^2 for sigma held at half a pixel.
+  const float HeldSigmaWeight = static_cast<float>(4.0 / (2.0 * Pi * GaussianMassInFootprint));
   float HalfWidth = 0.5f, HalfHeight = 0.5f;
   double EyeGrid[3];
   // Per pixel, the last surface composited (CompositeDisk); strips own disjoint rows.
