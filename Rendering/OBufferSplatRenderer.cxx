@@ -36,9 +36,9 @@ inline Vec4 Scale(const Vec4& a, double s)
 }
 
 constexpr double Pi = 3.14159265358979323846;
-/// The share of a 2D Gaussian's integral in the footprint, the square of +-2 sigma, erf(sqrt 2)^2
-/// (0.911): a kernel normalized by the full integral makes a layer of samples sum to 0.911
-/// only, which cost 0.15 dB against FixedPoint and 5 % of the CT frame's time (later opacity).
+/// The share of a 2D Gaussian's integral in the footprint, the square of +-2 sigma:
+/// erf(sqrt 2)^2 = 0.911. Normalized by the full integral, a layer of samples summed to 0.911
+/// only, which cost 0.14 dB against FixedPoint and, opaque later, 5 % of the CT frame's time.
 const double GaussianMassInFootprint = std::pow(std::erf(std::sqrt(2.0)), 2);
 
 /// exp(-x/2) for x = d^2 / sigma^2 in [0, 4], tabulated (the footprint ends at 2 sigma).

@@ -2,8 +2,9 @@
 // vtkOBufferVolumeMapper on a synthetic volume: every view direction (ties in the visibility
 // order), the camera inside the volume, a near plane at the samples, extreme zoom, a parallel
 // camera; the switches change the work, not the image; the depth buffer of opaque geometry
-// hides what is behind it; the same image on 1 and 2 threads; maximum intensity projection
-// covers every pixel with the largest scalar; an unsupported blend mode warns.
+// hides what is behind it; the same image on 1 and 2 threads; a slab takes the opacity of its
+// thickness; maximum intensity projection covers every pixel with the largest scalar; an
+// unsupported blend mode warns.
 #include "OBufferTestUtilities.h"
 #include "vtkActor.h"
 #include "vtkCamera.h"
@@ -308,6 +309,59 @@ TEST(SplatMapperStability, SwitchesKeepTheImage)
   scene.Mapper->SkipTransparentBricksOff();
   EXPECT_GT(Psnr(skipped, scene.Render()), 60.0);
   EXPECT_EQ(scene.Mapper->GetLastBricksTransparent(), 0);
+}
+
+// A slab of n layers of one opacity a per unit length, seen face-on, takes 1 - (1 - a)^n, as
+// the volume rendering integral gives: a layer's footprints sum to one on average over the
+// pixels' phases against the samples. "Over" within a layer takes a little less, 1 - exp(-a)
+// at worst, where many footprints overlap. (Normalized by the full Gaussian, not by the part
+// inside the footprint's cut, a layer summed to 0.91 and the slab took 9-11 % less.)
+TEST(SplatMapperStability, SlabTakesTheOpacityOfItsThickness)
+{
+  for (int layers : { 1, 4 })
+  {
+    auto slab = Volume([layers](const double* x, double) {
+      return std::fabs(x[2] - 0.5 * (layers % 2)) < 0.5 * layers ? 1.0 : std::nan("");
+    });
+    Scene scene(slab);
+    vtkNew<vtkColorTransferFunction> white;
+    white->AddRGBPoint(0.0, 1.0, 1.0, 1.0);
+    vtkNew<vtkPiecewiseFunction> opacity;
+    const double a = 0.1;
+    opacity->AddPoint(0.0, a);
+    opacity->AddPoint(2.0, a);
+    scene.Property->SetColor(white);
+    scene.Property->SetScalarOpacity(opacity);
+    scene.Property->SetScalarOpacityUnitDistance(1.0); // the spacing: one cell, one a
+    const double d[3] = { 0, 0, 1 };
+    scene.View(d, 100.0, true);
+    // 2.55 pixels per cell: the samples fall on many phases against the pixels (at 8 pixels
+    // per 3 cells, on three only, and the cut footprint's mass depends on the phase).
+    scene.Renderer->GetActiveCamera()->SetParallelScale(80.0 / 2.55);
+    const auto image = scene.Render();
+    ASSERT_EQ(image.size(), 4u * 160 * 160);
+    // The middle 64 x 64 pixels, far from the slab's edges (48 cells, 122 pixels wide).
+    double sum = 0.0, lowest = 1.0, highest = 0.0;
+    for (int y = 48; y < 112; ++y)
+    {
+      for (int x = 48; x < 112; ++x)
+      {
+        const double alpha = image[4 * (y * 160 + x) + 3];
+        sum += alpha;
+        lowest = std::min(lowest, alpha);
+        highest = std::max(highest, alpha);
+      }
+    }
+    const double expected = 1.0 - std::pow(1.0 - a, layers);
+    // The mean within 1 % above and a / 2 + 1 % below (measured: 2.2 % and 1.9 % below); a
+    // pixel within 20 % below and 15 % above, the ripple of a footprint cut at 0.9 cells
+    // (measured: -17 % and +5 %).
+    const double mean = sum / (64 * 64);
+    EXPECT_LT(mean, 1.01 * expected) << layers << " layers";
+    EXPECT_GT(mean, (1.0 - 0.5 * a - 0.01) * expected) << layers << " layers";
+    EXPECT_GT(lowest, 0.8 * expected) << layers << " layers";
+    EXPECT_LT(highest, 1.15 * expected) << layers << " layers";
+  }
 }
 
 // An opaque plane in front of the ball's right half hides it there; one through the ball hides
