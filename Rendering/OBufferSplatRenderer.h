@@ -17,7 +17,8 @@
  *   world origin. Samples are warped and projected 64 at a time (their loads and divisions
  *   overlap) and then splatted one by one in the same order, so the order is unchanged.
  * - Reconstruction: a footprint sized from the grid spacing and the projection (perspective:
- *   spacing x focal scale / w), Gaussian and normalized for volume samples, a disk for surface
+ *   spacing x focal scale / w), for volume samples a Gaussian cut at 2 sigma per axis and
+ *   normalized by that cut kernel's integral (a layer of samples sums to one), a disk for surface
  *   samples; "over" compositing front to back, premultiplied. A translucent surface adds its
  *   opacity once per pixel however many of its disks overlap there (a per-pixel layer memory).
  * - Skipping: bricks marked invisible (transparent for the transfer function) are never
