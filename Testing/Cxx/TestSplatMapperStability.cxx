@@ -354,13 +354,13 @@ TEST(SplatMapperStability, SlabTakesTheOpacityOfItsThickness)
     }
     const double expected = 1.0 - std::pow(1.0 - a, layers);
     // The mean within 1 % above and a / 2 + 1 % below (measured: 2.2 % and 1.9 % below); a
-    // pixel within 20 % below and 15 % above, the ripple of a footprint cut at 0.9 cells
+    // pixel within 20 % below and 10 % above, the ripple of a footprint cut at 0.9 cells
     // (measured: -17 % and +5 %).
     const double mean = sum / (64 * 64);
     EXPECT_LT(mean, 1.01 * expected) << layers << " layers";
     EXPECT_GT(mean, (1.0 - 0.5 * a - 0.01) * expected) << layers << " layers";
     EXPECT_GT(lowest, 0.8 * expected) << layers << " layers";
-    EXPECT_LT(highest, 1.15 * expected) << layers << " layers";
+    EXPECT_LT(highest, 1.10 * expected) << layers << " layers";
   }
 }
 
