@@ -1341,7 +1341,7 @@ private:
   const SplatCamera& Cam;
   const SplatOptions& Opt;
   float* Image;
-  float Threshold = 0.995f;
+  float Threshold; // SplatOptions::OpaqueThreshold
   Vec4 Origin;
   Vec4 Step[3];
   Float4 StepX;                                          // Step[0] in float
