@@ -424,14 +424,18 @@ TEST(SplatMapperStability, SameImageOnOneAndTwoThreads)
   Scene scene(ob);
   const double d[3] = { 0.48, 0.6, 0.64 };
   scene.View(d, 110.0);
-  std::vector<float> one, two;
+  std::vector<float> one, two, four;
   vtkSMPTools::LocalScope(vtkSMPTools::Config{ 1 }, [&]() { one = scene.Render(); });
   scene.Mapper->Modified();
   vtkSMPTools::LocalScope(vtkSMPTools::Config{ 2 }, [&]() { two = scene.Render(); });
   ASSERT_EQ(one.size(), two.size());
   EXPECT_EQ(one, two);
-  // Two threads draw four strips: the brick rows off a strip are left out of it, unseen.
+  // Two threads draw two strips: the brick rows off a strip are left out of it, unseen.
   EXPECT_GT(scene.Mapper->GetLastRowsSkipped(), 0);
+  // Four strips (more threads than this machine's cores): other bounds, the same image.
+  scene.Mapper->Modified();
+  vtkSMPTools::LocalScope(vtkSMPTools::Config{ 4 }, [&]() { four = scene.Render(); });
+  EXPECT_EQ(one, four);
 }
 
 // A translucent sphere converted without any array (no scalars: every sample takes the colour
