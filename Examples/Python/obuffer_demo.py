@@ -374,8 +374,9 @@ def hybrid(data, out, report):
     ct_prop.SetColor(0, color)
     ct_prop.SetScalarOpacity(0, opacity)
     ct_prop.SetInterpolationTypeToLinear()
-    window, ct_mapper, _ = splat_window(volume.GetOutput(), ct_prop, [], size=512,
-                                        elevation=-70, azimuth=30, background=(0, 0, 0))
+    window, ct_mapper, ct_renderer = splat_window(volume.GetOutput(), ct_prop, [], size=512,
+                                                  elevation=-70, azimuth=30,
+                                                  background=(0, 0, 0))
     ours = median_frame(window)
     save_window(window, os.path.join(out, "cranium_ct_splats.png"))
     fixed = vtkFixedPointVolumeRayCastMapper()
@@ -386,13 +387,10 @@ def hybrid(data, out, report):
     ray_volume.SetProperty(ct_prop)
     renderer = vtkRenderer()
     renderer.AddVolume(ray_volume)
-    renderer.ResetCamera()
-    camera = renderer.GetActiveCamera()
-    camera.Elevation(-70)
-    camera.Azimuth(30)
-    camera.OrthogonalizeViewUp()
-    renderer.ResetCamera()
-    camera.Zoom(1.3)
+    # The splat image's camera. Reset on the whole CT's bounds, air included, the same turns
+    # would frame it larger and farther off than the O-buffer, which holds no air.
+    renderer.GetActiveCamera().DeepCopy(ct_renderer.GetActiveCamera())
+    renderer.ResetCameraClippingRange()
     ray_window = vtkRenderWindow()
     ray_window.SetOffScreenRendering(1)
     ray_window.SetSize(512, 512)
