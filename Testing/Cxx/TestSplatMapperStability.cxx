@@ -286,7 +286,8 @@ TEST(SplatMapperStability, SwitchesKeepTheImage)
   scene.Mapper->SkipTransparentBricksOn();
 
   scene.Mapper->EarlyTerminationOff();
-  EXPECT_GT(Psnr(reference, scene.Render()), 40.0) << "early termination stops at 1 - 255 / 32768";
+  EXPECT_GT(Psnr(reference, scene.Render()), 40.0)
+    << "early termination stops at 1 - 255 / 32768";
   EXPECT_GE(scene.Mapper->GetLastSamplesWarped(), warped);
   scene.Mapper->EarlyTerminationOn();
 
@@ -418,7 +419,7 @@ TEST(SplatMapperStability, RespectsTheDepthBuffer)
   }
 }
 
-TEST(SplatMapperStability, SameImageOnOneAndTwoThreads)
+TEST(SplatMapperStability, SameImageOnOneTwoAndFourThreads)
 {
   auto ob = Ball();
   Scene scene(ob);
