@@ -740,7 +740,7 @@ public:
   /// coordinates `origin`, can touch a pixel of the strip that is not opaque: the box of its
   /// cells is projected through its corners and grown by the largest footprint there, then
   /// tested against the opaque tiles and, where some are still open, against the pixels (a
-  /// row in front of a partly opaque tile: 11 % fewer samples warped, 5-6 % faster frames in
+  /// row in front of a partly opaque tile: 12 % fewer samples warped, 5-6 % faster frames in
   /// cases 1 and 2). Conservative: a box that crosses the eye plane may always show.
   bool BoxMayShow(const Float4& origin, const Float4 (&corners)[8], int y0, int y1,
     const StripState& strip) const

@@ -26,8 +26,8 @@
  *   view frustum are culled; a pixel stops accumulating once it is opaque (early termination),
  *   a brick is not visited when the 8 x 8-pixel tiles its rectangle covers are all opaque,
  *   nor a slab (one z of a brick) or a row of cells whose projected box is off the strip or
- *   behind opaque tiles, nor a small footprint over pixels that are opaque already, and a
- *   strip of the image stops when all its pixels are.
+ *   behind opaque tiles or pixels, nor a small footprint over pixels that are opaque already,
+ *   and a strip of the image stops when all its pixels are.
  * - Maximum intensity projection (SplatOptions::MaximumIntensity): the same traversal, each
  *   pixel keeping the largest scalar of the samples whose projected cell covers it, mapped
  *   through the transfer functions at the end; order-independent, so nothing is skipped but
