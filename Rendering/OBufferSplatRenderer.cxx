@@ -559,9 +559,11 @@ public:
       return Listed ? begin + this->In.VisibleOffsets[position] : position;
     };
     // The walk below visits the brick's records slab by slab, forwards or backwards, which
-    // the hardware prefetcher does not follow: ask for all of them now (a brick's records are
-    // a few kilobytes).
-    if (begin < end)
+    // the hardware prefetcher does not follow: ask for them now. All of them when all are
+    // walked (a few kilobytes); a listed brick's visible ones one by one, as they are counted
+    // below (its whole range, up to 64 KB for the 10 % left visible in case 6, made frames
+    // 2.6 % slower there).
+    if (!Listed && begin < end)
     {
       const char* lo = reinterpret_cast<const char*>(this->In.Samples + sample(begin));
       const char* hi = reinterpret_cast<const char*>(this->In.Samples + sample(end - 1) + 1);
@@ -574,6 +576,10 @@ public:
     rowStart.assign(static_cast<size_t>(rows + 1), 0);
     for (std::int64_t k = begin; k < end; ++k)
     {
+      if (Listed)
+      {
+        __builtin_prefetch(this->In.Samples + sample(k));
+      }
       ++rowStart[static_cast<size_t>((this->In.LocalIndex[sample(k)] >> shift) + 1)];
     }
     for (int r = 0; r < rows; ++r)
