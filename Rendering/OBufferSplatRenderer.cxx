@@ -576,11 +576,12 @@ public:
     rowStart.assign(static_cast<size_t>(rows + 1), 0);
     for (std::int64_t k = begin; k < end; ++k)
     {
+      const std::int64_t i = sample(k);
       if (Listed)
       {
-        __builtin_prefetch(this->In.Samples + sample(k));
+        __builtin_prefetch(this->In.Samples + i);
       }
-      ++rowStart[static_cast<size_t>((this->In.LocalIndex[sample(k)] >> shift) + 1)];
+      ++rowStart[static_cast<size_t>((this->In.LocalIndex[i] >> shift) + 1)];
     }
     for (int r = 0; r < rows; ++r)
     {
@@ -793,6 +794,7 @@ public:
   /// is 1. The mask's first n bytes in memory are 0xff, on any byte order.
   bool AnyFlagOpen(int px0, int px1, int py0, int py1) const
   {
+    constexpr std::uint64_t AllOpaque = 0x0101010101010101ull;
     const int width = this->Cam.Width;
     const int n = px1 - px0 + 1;
     static const std::uint8_t ones[16] = { 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff };
@@ -801,9 +803,10 @@ public:
     std::uint64_t mask, flags;
     if (n <= 8)
     {
-      // Most footprints: one load a row.
+      // Most footprints: one load a row, without the word loop below (one loop for all
+      // widths, with a zero-trip word loop here, made frames 2 % slower, paired, in cases 1-2).
       std::memcpy(&mask, ones + 8 - n, sizeof(mask));
-      const std::uint64_t closed = mask & 0x0101010101010101ull;
+      const std::uint64_t closed = mask & AllOpaque;
       for (int py = py0; py <= py1; ++py, opaque += width)
       {
         std::memcpy(&flags, opaque, sizeof(flags));
@@ -815,14 +818,14 @@ public:
       return false;
     }
     std::memcpy(&mask, ones + 8 - (n & 7), sizeof(mask));
-    const std::uint64_t closed = mask & 0x0101010101010101ull;
+    const std::uint64_t closed = mask & AllOpaque;
     for (int py = py0; py <= py1; ++py, opaque += width)
     {
       int k = 0;
       for (; k + 8 <= n; k += 8)
       {
         std::memcpy(&flags, opaque + k, sizeof(flags));
-        if (flags != 0x0101010101010101ull)
+        if (flags != AllOpaque)
         {
           return true;
         }
