@@ -584,29 +584,17 @@ public:
     auto sample = [&](std::int64_t position) -> std::int64_t {
       return Listed ? begin + this->In.VisibleOffsets[position] : position;
     };
-    // The walk below visits the brick's records slab by slab, forwards or backwards, which
-    // the hardware prefetcher does not follow: ask for them now. All of them when all are
-    // walked (a few kilobytes); a listed brick's visible ones one by one, as they are counted
-    // below (its whole range, up to 64 KB for the 10 % left visible in case 6, made frames
-    // 2.6 % slower there).
-    if (!Listed && begin < end)
-    {
-      const char* lo = reinterpret_cast<const char*>(this->In.Samples + sample(begin));
-      const char* hi = reinterpret_cast<const char*>(this->In.Samples + sample(end - 1) + 1);
-      for (const char* line = lo; line < hi; line += 64)
-      {
-        __builtin_prefetch(line);
-      }
-    }
-    // Row table of the brick: samples are sorted by local index, x fastest.
+    // Row table of the brick: samples are sorted by local index, x fastest. The walk below
+    // visits the records slab by slab, forwards or backwards, which the hardware prefetcher
+    // does not follow: each is asked for as it is counted. (Asking for a brick's whole range
+    // at once, up to 64 KB, stalled on the outstanding misses: paired, this is 0.4-2.8 %
+    // faster in cases 1 and 2, and 2.6 % in case 6, where a listed brick leaves 90 % of its
+    // range unread.)
     rowStart.assign(static_cast<size_t>(rows + 1), 0);
     for (std::int64_t k = begin; k < end; ++k)
     {
       const std::int64_t i = sample(k);
-      if (Listed)
-      {
-        __builtin_prefetch(this->In.Samples + i);
-      }
+      __builtin_prefetch(this->In.Samples + i);
       ++rowStart[static_cast<size_t>((this->In.LocalIndex[i] >> shift) + 1)];
     }
     for (int r = 0; r < rows; ++r)
