@@ -75,6 +75,7 @@ struct GaussianTable
 };
 const GaussianTable Gauss;
 
+/// v in all four lanes.
 inline Float4 Broadcast(float v)
 {
   return Float4{ v, v, v, v };
