@@ -91,6 +91,16 @@ inline float HorizontalMin(const Float4& v)
   return r[0];
 }
 
+/// The largest of four floats.
+inline float HorizontalMax(const Float4& v)
+{
+  const Float4 a = __builtin_shufflevector(v, v, 2, 3, 0, 1);
+  const Float4 m = v > a ? v : a;
+  const Float4 b = __builtin_shufflevector(m, m, 1, 0, 3, 2);
+  const Float4 r = m > b ? m : b;
+  return r[0];
+}
+
 /// The x, y and w clip coordinates of a box's eight corners, four to a register.
 struct BoxCorners
 {
@@ -436,12 +446,15 @@ public:
   /// Samples of one brick in visibility order, about to be warped together (Warp).
   struct WarpBatch
   {
-    static constexpr int Capacity = 64;
+    static constexpr int Capacity = 64; // whole groups of four (ProjectBatch)
     int Count = 0;
     std::int64_t Sample[Capacity];
     Float4 RowClip[Capacity]; ///< clip coordinates of the sample's row's first grid point
-    Float4 Clip[Capacity];    ///< the sample's, from Warp
-    Float4 Screen[Capacity];  ///< and on the screen (Project)
+    /// The sample's, from Warp; past Count, finite (zero, or an earlier batch's), so that
+    /// ProjectBatch may take all four of a partial group.
+    Float4 Clip[Capacity] = {};
+    Float4 Screen[Capacity]; ///< and on the screen (ProjectBatch)
+    static_assert(Capacity % 4 == 0, "ProjectBatch takes whole groups of four");
   };
 
   /// A strip's rows and what of them is still open: pixels not yet opaque, in all and per
@@ -764,8 +777,8 @@ public:
   /// tested against the opaque tiles and, where some are still open, against the pixels (a
   /// row in front of a partly opaque tile: 12 % fewer samples warped, 5-6 % faster frames in
   /// cases 1 and 2). Conservative: a box that crosses the eye plane may always show. The
-  /// corners are projected four at a time, with Project's arithmetic (one scalar division
-  /// per corner made this test a third of its cost; paired, 3.4 % faster frames in case 2).
+  /// corners are projected four at a time (PixelLanes; one scalar division per corner made
+  /// this test a third of its cost; paired, 3.4 % faster frames in case 2).
   bool BoxMayShow(const Float4& origin, const BoxCorners& corners, int y0, int y1,
     const StripState& strip) const
   {
@@ -776,16 +789,14 @@ public:
     {
       return true;
     }
-    const Float4 inv0 = 1.0f / w0, inv1 = 1.0f / w1;
-    const Float4 xa0 = ((ox + corners.Lanes[0][0]) * inv0 + 1.0f) * this->HalfWidth - 0.5f;
-    const Float4 xa1 = ((ox + corners.Lanes[0][1]) * inv1 + 1.0f) * this->HalfWidth - 0.5f;
-    const Float4 ya0 = ((oy + corners.Lanes[1][0]) * inv0 + 1.0f) * this->HalfHeight - 0.5f;
-    const Float4 ya1 = ((oy + corners.Lanes[1][1]) * inv1 + 1.0f) * this->HalfHeight - 0.5f;
-    const float xmin = HorizontalMin(xa0 < xa1 ? xa0 : xa1);
-    const float ymin = HorizontalMin(ya0 < ya1 ? ya0 : ya1);
+    Float4 px0, py0, px1, py1; // the pixels of corners 0-3 and 4-7
+    this->PixelLanes(ox + corners.Lanes[0][0], oy + corners.Lanes[1][0], 1.0f / w0, px0, py0);
+    this->PixelLanes(ox + corners.Lanes[0][1], oy + corners.Lanes[1][1], 1.0f / w1, px1, py1);
+    const float xmin = HorizontalMin(px0 < px1 ? px0 : px1);
+    const float xmax = HorizontalMax(px0 > px1 ? px0 : px1);
+    const float ymin = HorizontalMin(py0 < py1 ? py0 : py1);
+    const float ymax = HorizontalMax(py0 > py1 ? py0 : py1);
     const float wmin = HorizontalMin(w0 < w1 ? w0 : w1);
-    const float xmax = -HorizontalMin(xa0 > xa1 ? -xa0 : -xa1);
-    const float ymax = -HorizontalMin(ya0 > ya1 ? -ya0 : -ya1);
     const float margin = this->MaximumRadius(1.0f / wmin) + 1.0f;
     const int xa = std::max(0, FloorToInt(xmin - margin));
     const int xb = std::min(this->Cam.Width - 1, CeilToInt(xmax + margin));
@@ -957,14 +968,15 @@ public:
     }
   }
 
-  /// Project the batch's clip coordinates (Project), four samples at a time: transposed so
-  /// that one division serves four (the scalar division stalled the warp, a sixth of its
-  /// time), with the same arithmetic, so the same result, as Project.
+  /// The screen coordinates of the batch's clip coordinates: pixel x and y, window depth and
+  /// 1/w, where 1/w = -1 for a sample behind the eye, before the near plane or beyond the far
+  /// plane. Four samples at a time, transposed so that one division serves four (a scalar
+  /// division per sample stalled the warp, a sixth of its time); a partial last group is
+  /// taken whole (WarpBatch::Clip).
   void ProjectBatch(WarpBatch& batch) const
   {
     const Float4 one = { 1.0f, 1.0f, 1.0f, 1.0f };
-    int j = 0;
-    for (; j + 4 <= batch.Count; j += 4)
+    for (int j = 0; j < batch.Count; j += 4)
     {
       const Float4* c = batch.Clip + j;
       const Float4 lo01 = __builtin_shufflevector(c[0], c[1], 0, 4, 1, 5);
@@ -977,8 +989,8 @@ public:
       const Float4 w = __builtin_shufflevector(hi01, hi23, 2, 3, 6, 7);
       const Int4 inside = (w > 1e-12f) & (z >= -w) & (z <= w);
       const Float4 inv = one / (inside ? w : one);
-      const Float4 sx = (x * inv + 1.0f) * this->HalfWidth - 0.5f;
-      const Float4 sy = (y * inv + 1.0f) * this->HalfHeight - 0.5f;
+      Float4 sx, sy;
+      this->PixelLanes(x, y, inv, sx, sy);
       const Float4 sz = (z * inv + 1.0f) * 0.5f;
       const Float4 sw = inside ? inv : -one;
       const Float4 xy01 = __builtin_shufflevector(sx, sy, 0, 4, 1, 5);
@@ -991,21 +1003,14 @@ public:
       screen[2] = __builtin_shufflevector(xy23, zw23, 0, 1, 4, 5);
       screen[3] = __builtin_shufflevector(xy23, zw23, 2, 3, 6, 7);
     }
-    for (; j < batch.Count; ++j)
-    {
-      batch.Screen[j] = this->Project(batch.Clip[j]);
-    }
   }
 
-  /// Pixel coordinates, window depth and 1/w of clip coordinates c; 1/w = -1 where c is
-  /// behind the eye, before the near plane or beyond the far plane.
-  Float4 Project(const Float4& c) const
+  /// Pixel coordinates (centres at integers) of four points' clip x and y at 1/w = inv.
+  void PixelLanes(const Float4& x, const Float4& y, const Float4& inv, Float4& px,
+    Float4& py) const
   {
-    const bool inside = c[3] > 1e-12f && c[2] >= -c[3] && c[2] <= c[3];
-    const float inv = 1.0f / (inside ? c[3] : 1.0f);
-    return Float4{ (c[0] * inv + 1.0f) * this->HalfWidth - 0.5f,
-      (c[1] * inv + 1.0f) * this->HalfHeight - 0.5f, (c[2] * inv + 1.0f) * 0.5f,
-      inside ? inv : -1.0f };
+    px = (x * inv + 1.0f) * this->HalfWidth - 0.5f;
+    py = (y * inv + 1.0f) * this->HalfHeight - 0.5f;
   }
 
   /// The pixels {px0, py0, px1, py1} within `radius` of (sx, sy) along each axis, clipped
@@ -1035,7 +1040,7 @@ public:
   }
 
   /// Composite the footprint of sample i, warped to clip coordinates c and the screen
-  /// (Project), into rows [y0, y1); returns whether anything was drawn.
+  /// (ProjectBatch), into rows [y0, y1); returns whether anything was drawn.
   bool Splat(
     std::int64_t i, const Float4& c, const Float4& screen, int y0, int y1, StripState& strip) const
   {
