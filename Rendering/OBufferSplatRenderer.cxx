@@ -1087,11 +1087,13 @@ public:
     {
       return false;
     }
-    // A small footprint over pixels that are all opaque or behind the opaque geometry already
-    // adds nothing: leave before the colour, shading, shape or weights are worked out. Most
-    // samples of an opaque surface are such (several fall on each pixel), and half of those of
-    // the rendering benchmark's CT (case 1: 6 % faster frames with this test).
-    if ((px1 - px0 + 1) * (py1 - py0 + 1) <= (surface ? 16 : 64) &&
+    // A footprint over pixels that are all opaque or behind the opaque geometry already adds
+    // nothing: leave before the colour, shading, shape or weights are worked out. Most samples
+    // of an opaque surface are such (several fall on each pixel), and half of those of the
+    // rendering benchmark's CT (case 1: 6 % faster frames with this test). Up to 64 pixels
+    // for disks too (they had 16: paired, 11 % faster frames in case 2 and 6 % in case 3,
+    // whose disks cover about 28 pixels; 144 was 1-2 % slower than 64, 36 the same).
+    if ((px1 - px0 + 1) * (py1 - py0 + 1) <= 64 &&
       !(this->Cam.Depth ? this->AnyOpen<true>(px0, px1, py0, py1, depth)
                         : this->AnyOpen<false>(px0, px1, py0, py1, depth)))
     {
