@@ -1475,9 +1475,15 @@ public:
     const Float4 mid = static_cast<float>(sx) - (b * inverseA) * dy;
     const Float4 left = Broadcast(static_cast<float>(px0));
     const Float4 right = Broadcast(static_cast<float>(px1));
+    // Clamped to [px0 - 1, px1 + 1] first, so that the conversions below cannot overflow
+    // (a disk near the eye plane can be wider than an int, and off to the side); a span off
+    // the box stays empty.
+    const Float4 one = Broadcast(1.0f);
     Float4 lo = mid - root, hi = mid + root;
-    lo = lo > left ? lo : left; // clamped first, so the conversions below cannot overflow
+    lo = lo > left ? lo : left;
+    lo = lo < right + one ? lo : right + one;
     hi = hi < right ? hi : right;
+    hi = hi > left - one ? hi : left - one;
     first = __builtin_convertvector(lo, Int4);
     last = __builtin_convertvector(hi, Int4);
     first -= lo > __builtin_convertvector(first, Float4); // ceil (a true lane is -1)

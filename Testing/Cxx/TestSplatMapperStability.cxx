@@ -263,6 +263,37 @@ TEST(SplatMapperStability, CameraInsideZoomAndParallel)
   EXPECT_GT(Coverage(parallel), 0.05);
 }
 
+// The same views with every sample a disk, opaque and translucent: at the near plane a disk is
+// far wider than the image (its row spans are clipped to it), and from inside the ball every
+// pixel sees the surface.
+TEST(SplatMapperStability, SurfaceDisksInsideAtTheNearPlaneAndZoomed)
+{
+  auto ob = Ball();
+  Scene scene(ob);
+  scene.DrawAsOpaqueSurface();
+  const double d[3] = { 0.3, 0.4, 0.866 };
+  for (double alpha : { 1.0, 0.3 })
+  {
+    vtkNew<vtkPiecewiseFunction> opacity;
+    opacity->AddPoint(0.0, alpha);
+    scene.Property->SetScalarOpacity(opacity);
+    for (double distance : { 5.0, 1e-3 })
+    {
+      scene.View(d, distance);
+      scene.Renderer->GetActiveCamera()->SetClippingRange(1e-4, 500);
+      const auto image = scene.Render();
+      ASSERT_TRUE(AllFinite(image)) << alpha << " " << distance;
+      EXPECT_GT(Coverage(image), 0.99 * alpha) << alpha << " " << distance;
+    }
+    scene.View(d, 120.0);
+    scene.Renderer->GetActiveCamera()->Zoom(1e3);
+    scene.Renderer->ResetCameraClippingRange();
+    const auto zoomed = scene.Render();
+    ASSERT_TRUE(AllFinite(zoomed)) << alpha;
+    EXPECT_GT(Coverage(zoomed), 0.99 * alpha) << "zoomed into the ball's centre";
+  }
+}
+
 // The switches trade work, not pixels.
 TEST(SplatMapperStability, SwitchesKeepTheImage)
 {
