@@ -169,6 +169,18 @@ inline int CeilToInt(Real x)
   return i + (x > i);
 }
 
+/// The same for four floats already within the int range (a true lane of a comparison is -1).
+inline Int4 FloorToInt4(const Float4& x)
+{
+  const Int4 i = __builtin_convertvector(x, Int4);
+  return i + (x < __builtin_convertvector(i, Float4));
+}
+inline Int4 CeilToInt4(const Float4& x)
+{
+  const Int4 i = __builtin_convertvector(x, Int4);
+  return i - (x > __builtin_convertvector(i, Float4));
+}
+
 /// A splat's footprint in pixels: A dx^2 + 2 B dx dy + C dy^2 <= 1 about its centre.
 struct Ellipse
 {
@@ -975,7 +987,7 @@ public:
   /// taken whole (WarpBatch::Clip).
   void ProjectBatch(WarpBatch& batch) const
   {
-    const Float4 one = { 1.0f, 1.0f, 1.0f, 1.0f };
+    const Float4 one = Broadcast(1.0f);
     for (int j = 0; j < batch.Count; j += 4)
     {
       const Float4* c = batch.Clip + j;
@@ -1027,12 +1039,7 @@ public:
     Float4 v = Float4{ sx, sy, sx, sy } + Float4{ -radius, -radius, radius, radius };
     v = v < lo ? lo : v;
     v = v > hi ? hi : v;
-    const Int4 truncated = __builtin_convertvector(v, Int4);
-    const Float4 back = __builtin_convertvector(truncated, Float4);
-    // A true lane of a comparison is -1.
-    const Int4 ceil = truncated - (v > back);
-    const Int4 floor = truncated + (v < back);
-    Int4 box = __builtin_shufflevector(ceil, floor, 0, 1, 6, 7);
+    Int4 box = __builtin_shufflevector(CeilToInt4(v), FloorToInt4(v), 0, 1, 6, 7);
     const Int4 first = { 0, y0, INT_MIN, INT_MIN };                      // the low ends' max
     const Int4 last = { INT_MAX, INT_MAX, this->Cam.Width - 1, y1 - 1 }; // the high ends' min
     box = box < first ? first : box;
@@ -1484,11 +1491,8 @@ public:
     lo = lo < right + one ? lo : right + one;
     hi = hi < right ? hi : right;
     hi = hi > left - one ? hi : left - one;
-    first = __builtin_convertvector(lo, Int4);
-    last = __builtin_convertvector(hi, Int4);
-    first -= lo > __builtin_convertvector(first, Float4); // ceil (a true lane is -1)
-    last += hi < __builtin_convertvector(last, Float4);   // floor
-    last = discriminant >= 0.0f ? last : first - 1; // NaN: empty too
+    first = CeilToInt4(lo);
+    last = discriminant >= 0.0f ? FloorToInt4(hi) : first - 1; // NaN: empty too
   }
 
   std::vector<FrameBrick> Bricks;

@@ -31,6 +31,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -179,6 +180,16 @@ double Coverage(const std::vector<float>& image)
   return alpha / (image.size() / 4);
 }
 
+double LeastOpacity(const std::vector<float>& image)
+{
+  double least = 1.0;
+  for (size_t i = 3; i < image.size(); i += 4)
+  {
+    least = std::min(least, static_cast<double>(image[i]));
+  }
+  return least;
+}
+
 bool AllFinite(const std::vector<float>& image)
 {
   for (float v : image)
@@ -265,7 +276,7 @@ TEST(SplatMapperStability, CameraInsideZoomAndParallel)
 
 // The same views with every sample a disk, opaque and translucent: at the near plane a disk is
 // far wider than the image (its row spans are clipped to it), and from inside the ball every
-// pixel sees the surface.
+// pixel, not only most, takes at least the surface's opacity.
 TEST(SplatMapperStability, SurfaceDisksInsideAtTheNearPlaneAndZoomed)
 {
   auto ob = Ball();
@@ -283,14 +294,14 @@ TEST(SplatMapperStability, SurfaceDisksInsideAtTheNearPlaneAndZoomed)
       scene.Renderer->GetActiveCamera()->SetClippingRange(1e-4, 500);
       const auto image = scene.Render();
       ASSERT_TRUE(AllFinite(image)) << alpha << " " << distance;
-      EXPECT_GT(Coverage(image), 0.99 * alpha) << alpha << " " << distance;
+      EXPECT_GT(LeastOpacity(image), 0.99 * alpha) << alpha << " " << distance;
     }
     scene.View(d, 120.0);
     scene.Renderer->GetActiveCamera()->Zoom(1e3);
     scene.Renderer->ResetCameraClippingRange();
     const auto zoomed = scene.Render();
     ASSERT_TRUE(AllFinite(zoomed)) << alpha;
-    EXPECT_GT(Coverage(zoomed), 0.99 * alpha) << "zoomed into the ball's centre";
+    EXPECT_GT(LeastOpacity(zoomed), 0.99 * alpha) << "zoomed into the ball's centre";
   }
 }
 
