@@ -2,6 +2,10 @@ obuffer_add_gtest(TestOBufferGrid
   SOURCES TestOBufferGrid.cxx
   LIBRARIES OBuffer::DataModel)
 
+obuffer_add_gtest(TestOBufferRadixSort
+  SOURCES TestOBufferRadixSort.cxx
+  LIBRARIES OBuffer::DataModel VTK::CommonCore)
+
 obuffer_add_gtest(TestOBuffer
   SOURCES TestOBuffer.cxx
   LIBRARIES OBuffer::DataModel VTK::CommonCore VTK::CommonDataModel VTK::CommonMath)
