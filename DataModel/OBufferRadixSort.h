@@ -59,8 +59,8 @@ void CountingPass(const Record* src, Record* dst, std::int64_t begin, std::int64
  * of up to 8 bits (least significant first). A bucket is small (the mesh sampler's 4.9 M
  * incidences of M1 at 512^3 fall into about 430), so its passes run in the cache, where the
  * three passes of a plain least-significant-digit sort over the whole array went to memory
- * each time: 2.2-2.6x faster on 4.9 M such records, the sort of M1's incidences from about
- * 150 to about 100 ms.
+ * each time: 2.2-2.6x faster on 4.9 M such records; M1 at 512^3 converts 6 % faster
+ * (timed in turns with the plain sort, median of 9 pairs), 5 M points 0-5 %.
  */
 template <class Record, class KeyOf>
 Record* RadixSort(Record* data, Record* spare, std::int64_t n, int keyBits, KeyOf key)
