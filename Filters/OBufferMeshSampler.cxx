@@ -940,27 +940,40 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   report(0.4);
 
   // Cell runs, and the sorted keys of the cells (for the neighbour lookups of the Poisson pass):
-  // counted per part, then written, so that the arrays have their exact sizes.
-  auto startsRun = [&](std::int64_t i) {
-    return i == 0 || incidences[i].Key != incidences[i - 1].Key;
+  // the runs of each part found in one pass over the incidences and kept by the part, then
+  // copied, so that the arrays have their exact sizes. Two passes over the 4.9 M incidences of
+  // M1 at 512^3 (one to count, one to write) took 65-72 ms, this one 20-28.
+  struct Run
+  {
+    std::int64_t Start;
+    std::uint64_t Key;
   };
   const std::int64_t parts = std::max<std::int64_t>(1, std::min<std::int64_t>(ni / 65536, 256));
   auto partBegin = [&](std::int64_t p) { return ni * p / parts; };
-  std::vector<std::int64_t> partCells(static_cast<size_t>(parts + 1), 0);
+  std::vector<std::vector<Run>> partRuns(static_cast<size_t>(parts));
   vtkSMPTools::For(0, parts, 1, [&](std::int64_t p0, std::int64_t p1) {
     for (std::int64_t p = p0; p < p1; ++p)
     {
-      std::int64_t runs = 0;
-      for (std::int64_t i = partBegin(p); i < partBegin(p + 1); ++i)
+      std::vector<Run>& runs = partRuns[static_cast<size_t>(p)];
+      const std::int64_t begin = partBegin(p), end = partBegin(p + 1);
+      runs.reserve(static_cast<size_t>((end - begin) / 4 + 16));
+      std::uint64_t previous = begin > 0 ? incidences[begin - 1].Key : 0;
+      for (std::int64_t i = begin; i < end; ++i)
       {
-        runs += startsRun(i) ? 1 : 0;
+        const std::uint64_t key = incidences[i].Key;
+        if (i == 0 || key != previous)
+        {
+          runs.push_back(Run{ i, key });
+        }
+        previous = key;
       }
-      partCells[static_cast<size_t>(p + 1)] = runs;
     }
   });
+  std::vector<std::int64_t> partCells(static_cast<size_t>(parts + 1), 0);
   for (std::int64_t p = 0; p < parts; ++p)
   {
-    partCells[static_cast<size_t>(p + 1)] += partCells[static_cast<size_t>(p)];
+    partCells[static_cast<size_t>(p + 1)] =
+      partCells[static_cast<size_t>(p)] + static_cast<std::int64_t>(partRuns[p].size());
   }
   const std::int64_t numberOfCells = partCells.back();
   BulkVector<std::int64_t> cellStart(static_cast<size_t>(numberOfCells + 1));
@@ -969,14 +982,12 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
     for (std::int64_t p = p0; p < p1; ++p)
     {
       std::int64_t c = partCells[static_cast<size_t>(p)];
-      for (std::int64_t i = partBegin(p); i < partBegin(p + 1); ++i)
+      for (const Run& run : partRuns[static_cast<size_t>(p)])
       {
-        if (startsRun(i))
-        {
-          cellStart[static_cast<size_t>(c)] = i;
-          cellKeys[static_cast<size_t>(c++)] = incidences[i].Key;
-        }
+        cellStart[static_cast<size_t>(c)] = run.Start;
+        cellKeys[static_cast<size_t>(c++)] = run.Key;
       }
+      std::vector<Run>().swap(partRuns[static_cast<size_t>(p)]);
     }
   });
   cellStart[static_cast<size_t>(numberOfCells)] = ni;
