@@ -6,9 +6,9 @@
  * The O-buffer's sort keys (brick, point in brick) have a known number of significant bits
  * (about 27 for a 512^3 grid), so a radix sort touches each record a few times where a
  * comparison sort does log2(n). Every pass is a stable counting pass (the first scatters the
- * parts of the array in order), so the result is identical on any number of threads. Written by hand: VTK's
- * vtkSMPTools::Sort is a comparison sort. Used by vtkOBufferBuilder::Finalize and the mesh
- * sampler.
+ * parts of the array in order), so the result is identical on any number of threads.
+ * Written by hand: VTK's vtkSMPTools::Sort is a comparison sort. Used by
+ * vtkOBufferBuilder::Finalize, vtkCoarsenOBuffer and the mesh sampler.
  */
 #ifndef OBufferRadixSort_h
 #define OBufferRadixSort_h

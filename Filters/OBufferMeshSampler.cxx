@@ -972,8 +972,9 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   std::vector<std::int64_t> partCells(static_cast<size_t>(parts + 1), 0);
   for (std::int64_t p = 0; p < parts; ++p)
   {
+    const size_t runs = partRuns[static_cast<size_t>(p)].size();
     partCells[static_cast<size_t>(p + 1)] =
-      partCells[static_cast<size_t>(p)] + static_cast<std::int64_t>(partRuns[p].size());
+      partCells[static_cast<size_t>(p)] + static_cast<std::int64_t>(runs);
   }
   const std::int64_t numberOfCells = partCells.back();
   BulkVector<std::int64_t> cellStart(static_cast<size_t>(numberOfCells + 1));
