@@ -951,12 +951,17 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   const std::int64_t parts = std::max<std::int64_t>(1, std::min<std::int64_t>(ni / 65536, 256));
   auto partBegin = [&](std::int64_t p) { return ni * p / parts; };
   std::vector<std::vector<Run>> partRuns(static_cast<size_t>(parts));
+  for (std::int64_t p = 0; p < parts; ++p)
+  {
+    // Reserved here, not by the threads (as the incidences above).
+    partRuns[static_cast<size_t>(p)].reserve(
+      static_cast<size_t>((partBegin(p + 1) - partBegin(p)) / 4 + 16));
+  }
   vtkSMPTools::For(0, parts, 1, [&](std::int64_t p0, std::int64_t p1) {
     for (std::int64_t p = p0; p < p1; ++p)
     {
       std::vector<Run>& runs = partRuns[static_cast<size_t>(p)];
       const std::int64_t begin = partBegin(p), end = partBegin(p + 1);
-      runs.reserve(static_cast<size_t>((end - begin) / 4 + 16));
       std::uint64_t previous = begin > 0 ? incidences[begin - 1].Key : 0;
       for (std::int64_t i = begin; i < end; ++i)
       {
