@@ -216,31 +216,36 @@ public:
     const double size = box.Hi[0] - box.Lo[0];
     double area = 0.0;
     Vec3 centroid = Vec3::Zero(), normalSum = Vec3::Zero(), vertexSum = Vec3::Zero();
-    Quadric lindstrom;
-    int vertexCount = 0;
+    // Corner k of piece p's triangle, and whether it is a vertex of this (sub)cell.
+    auto cornerOf = [&](const Piece* p, int k) -> const Vec3& {
+      return this->M.P[static_cast<size_t>(this->M.T[3 * p->Triangle + k])];
+    };
+    auto vertexOf = [&](const Piece* p, int k) {
+      return level == 0 ? ((p->Corners >> k) & 1) != 0 : box.Contains(cornerOf(p, k));
+    };
+    int vertexCount = 0; // corners inside: a vertex counts once per triangle of its fan here
+    Vec3 vertex = Vec3::Zero();
+    bool oneVertex = true; // all at one position (duplicate points are one vertex)
+    const Piece* vertexPiece = nullptr; // the first piece with a vertex
     for (const Piece* p : pieces)
     {
-      const Plane& plane = this->M.Planes[p->Triangle];
-      const Vec3& n = plane.Normal;
+      const Vec3& n = this->M.Planes[p->Triangle].Normal;
       area += p->Area;
       centroid += p->Centroid * p->Area;
       normalSum += n * p->Area;
-      bool hasVertex = false;
       for (int k = 0; k < 3 && (level > 0 || p->Corners != 0); ++k)
       {
-        const std::int64_t id = this->M.T[3 * p->Triangle + k];
-        const bool inside = level == 0 ? ((p->Corners >> k) & 1) != 0
-                                       : box.Contains(this->M.P[static_cast<size_t>(id)]);
-        if (inside)
+        if (vertexOf(p, k))
         {
-          vertexSum += this->M.P[static_cast<size_t>(id)];
+          const Vec3& corner = cornerOf(p, k);
+          vertexSum += corner;
+          oneVertex = oneVertex &&
+            (vertexCount == 0 ||
+              (corner[0] == vertex[0] && corner[1] == vertex[1] && corner[2] == vertex[2]));
+          vertex = corner;
           ++vertexCount;
-          hasVertex = true;
+          vertexPiece = vertexPiece ? vertexPiece : p;
         }
-      }
-      if (hasVertex)
-      {
-        lindstrom.AddPlane(n, plane.Offset, this->M.Area[p->Triangle]);
       }
     }
     centroid = centroid * (1.0 / area);
@@ -266,13 +271,25 @@ public:
 
     Vec3 x;
     bool deferred = false;
-    if (vertexCount > 0)
+    if (vertexCount > 0 && !oneVertex)
     {
-      lindstrom.Minimize(vertexSum * (1.0 / vertexCount), QuadricRankTolerance, x);
-      if (level == 0)
+      // Lindstrom's quadric of the triangles around the cell's vertices.
+      Quadric lindstrom;
+      for (const Piece* p : pieces)
       {
-        ++out.Stats.VertexCells;
+        if (vertexOf(p, 0) || vertexOf(p, 1) || vertexOf(p, 2))
+        {
+          const Plane& plane = this->M.Planes[p->Triangle];
+          lindstrom.AddPlane(plane.Normal, plane.Offset, this->M.Area[p->Triangle]);
+        }
       }
+      lindstrom.Minimize(vertexSum * (1.0 / vertexCount), QuadricRankTolerance, x);
+    }
+    else if (vertexCount > 0)
+    {
+      // Every plane of that quadric passes through the one vertex, so the vertex is its
+      // minimizer (of full rank or not), and the nearest point of the surface to itself.
+      x = vertex;
     }
     else if (minCosine < FlatCosine)
     {
@@ -299,8 +316,17 @@ public:
         ++out.Stats.FlatCells;
       }
     }
+    out.Stats.VertexCells += level == 0 && vertexCount > 0;
     MeshSample sample;
-    this->Finish(ijk, box, level, pieces, x, normal, sample);
+    if (vertexCount > 0 && oneVertex)
+    {
+      // Most vertex cells hold one vertex: the sample, without Finish's search.
+      this->Fill(ijk, box, level, pieces, x, vertexPiece->Triangle, normal, sample);
+    }
+    else
+    {
+      this->Finish(ijk, box, level, pieces, x, normal, sample);
+    }
     if (refine && sample.Error > this->O.MaximumError)
     {
       this->Subdivide(ijk, box, level, pieces, out);
