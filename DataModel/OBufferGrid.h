@@ -33,6 +33,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace obuffer
@@ -79,8 +80,12 @@ inline std::uint32_t QuantizeOffset(double o, int bits)
 /// The offset (grid units) a quantized level stands for: the centre of the level.
 inline double DequantizeOffset(std::uint32_t q, int bits)
 {
-  const double levels = static_cast<double>(std::uint32_t(1) << bits);
-  return (static_cast<double>(q) + 0.5) / levels - 0.5;
+  // Times 2^-bits, made from its exponent: the quotient by 2^bits exactly (a power of two),
+  // without a division (nine per sample of a mesh conversion).
+  const std::uint64_t exponent = static_cast<std::uint64_t>(1023 - bits) << 52;
+  double scale;
+  std::memcpy(&scale, &exponent, sizeof(scale));
+  return (static_cast<double>(q) + 0.5) * scale - 0.5;
 }
 
 /// The bound on the per-axis decode error of a quantized offset, in grid units.

@@ -628,6 +628,10 @@ public:
         best = &c;
       }
     }
+    if (best == &candidates.front())
+    {
+      return; // the sample keeps its place (where Finish put it)
+    }
     // The halfway points lie on the patch only if it is convex; snap them back on it.
     const Vec3 normal(sample.Normal[0], sample.Normal[1], sample.Normal[2]);
     this->Finish(ijk, box, 0, sheet, best->X, normal, sample);
