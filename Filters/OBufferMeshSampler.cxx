@@ -122,7 +122,7 @@ public:
   {
     Vec3 X;
     std::int64_t Triangle;
-    double Clearance;
+    double Clearance2; // squared distance to the nearest neighbour's sample
   };
 
   /// Buffers reused from cell to cell (one per range of cells), so cells allocate nothing.
@@ -563,15 +563,16 @@ public:
     const Vec3 current(static_cast<double>(ijk[0]) + sample.Offset[0],
       static_cast<double>(ijk[1]) + sample.Offset[1],
       static_cast<double>(ijk[2]) + sample.Offset[2]);
-    auto clearance = [&](const Vec3& p) {
+    // Squared, compared with squared radii: no square root for each of about 50 candidates.
+    auto clearance2 = [&](const Vec3& p) {
       double d2 = std::numeric_limits<double>::max();
       for (const Vec3& n : neighbours)
       {
         d2 = std::min(d2, Dot(p - n, p - n));
       }
-      return std::sqrt(d2);
+      return d2;
     };
-    if (neighbours.empty() || clearance(current) >= PoissonStart)
+    if (neighbours.empty() || clearance2(current) >= PoissonStart * PoissonStart)
     {
       return; // the centroid already keeps its distance
     }
@@ -602,14 +603,14 @@ public:
     }
     // The radius shrinks until a candidate keeps it: the first radius of the sequence not above
     // the widest clearance. Then the candidate nearest the centroid among those keeping it.
-    double widest = 0.0;
+    double widest2 = 0.0;
     for (auto& c : candidates)
     {
-      c.Clearance = clearance(c.X);
-      widest = std::max(widest, c.Clearance);
+      c.Clearance2 = clearance2(c.X);
+      widest2 = std::max(widest2, c.Clearance2);
     }
     double r = PoissonStart;
-    while (r >= PoissonSmallest && widest < r)
+    while (r >= PoissonSmallest && widest2 < r * r)
     {
       r *= PoissonShrink;
     }
@@ -622,7 +623,7 @@ public:
     for (const auto& c : candidates)
     {
       const double d2 = Dot(c.X - current, c.X - current);
-      if (d2 < bestD2 && c.Clearance >= r)
+      if (d2 < bestD2 && c.Clearance2 >= r * r)
       {
         bestD2 = d2;
         best = &c;
