@@ -302,6 +302,42 @@ TEST(MeshToOBuffer, Sphere)
   EXPECT_LE(worst, chord + 0.05);
 }
 
+// A cell holding one mesh vertex samples the vertex itself: every plane of its quadric passes
+// through it (Lindstrom), so its sample is the vertex, quantized (within one level per axis:
+// the level chosen is the vertex's or its neighbour on the vertex's side).
+TEST(MeshToOBuffer, CellsHoldingOneVertexSampleTheVertex)
+{
+  vtkNew<vtkSphereSource> source;
+  source->SetRadius(10.0);
+  source->SetThetaResolution(16);
+  source->SetPhiResolution(16);
+  auto sphere = Triangulate(source);
+  for (int bits : { 4, 8, 16 })
+  {
+    // Cells of 0.5: neighbouring vertices are at least 3 cells apart, each alone in its cell.
+    auto ob = Convert(sphere, vtkPolyDataToOBuffer::UNIFORM, 40, bits);
+    const double h = ob->GetSpacing()[0];
+    ASSERT_NEAR(h, 0.5, 0.01);
+    vtkNew<vtkPolyData> samples;
+    samples->SetPoints(ob->GetPoints());
+    vtkNew<vtkStaticPointLocator> locator;
+    locator->SetDataSet(samples);
+    locator->BuildLocator();
+    const double level = h / static_cast<double>(1 << bits);
+    for (vtkIdType v = 0; v < sphere->GetNumberOfPoints(); ++v)
+    {
+      double p[3], s[3];
+      sphere->GetPoint(v, p);
+      ob->GetSamplePosition(locator->FindClosestPoint(p), s);
+      for (int a = 0; a < 3; ++a)
+      {
+        EXPECT_LE(std::fabs(s[a] - p[a]), level * (1.0 + 1e-9))
+          << "vertex " << v << ", axis " << a << ", " << bits << " bits";
+      }
+    }
+  }
+}
+
 // A cube, axis-aligned on the grid's faces and rotated: corners and edges kept within 0.05.
 TEST(MeshToOBuffer, CubeKeepsSharpEdgesAndCorners)
 {
