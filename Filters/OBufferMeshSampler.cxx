@@ -271,6 +271,8 @@ public:
 
     Vec3 x;
     bool deferred = false;
+    // Most vertex cells hold one vertex: their sample is the vertex, without Finish's search.
+    const bool oneVertexCell = vertexCount > 0 && oneVertex;
     if (vertexCount > 0 && !oneVertex)
     {
       // Lindstrom's quadric of the triangles around the cell's vertices.
@@ -285,7 +287,7 @@ public:
       }
       lindstrom.Minimize(vertexSum * (1.0 / vertexCount), QuadricRankTolerance, x);
     }
-    else if (vertexCount > 0)
+    else if (oneVertexCell)
     {
       // Every plane of that quadric passes through the one vertex, so the vertex is its
       // minimizer (of full rank or not), and the nearest point of the surface to itself.
@@ -318,9 +320,8 @@ public:
     }
     out.Stats.VertexCells += level == 0 && vertexCount > 0;
     MeshSample sample;
-    if (vertexCount > 0 && oneVertex)
+    if (oneVertexCell)
     {
-      // Most vertex cells hold one vertex: the sample, without Finish's search.
       this->Fill(ijk, box, level, pieces, x, vertexPiece->Triangle, normal, sample);
     }
     else

@@ -33,6 +33,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
 #include <set>
 #include <tuple>
@@ -312,26 +313,56 @@ TEST(MeshToOBuffer, CellsHoldingOneVertexSampleTheVertex)
   source->SetThetaResolution(16);
   source->SetPhiResolution(16);
   auto sphere = Triangulate(source);
+  // Cells of 0.25: two vertices farther apart than a cell's diagonal cannot share a cell.
+  double closest = std::numeric_limits<double>::max();
+  for (vtkIdType c = 0; c < sphere->GetNumberOfCells(); ++c)
+  {
+    vtkIdType npts;
+    const vtkIdType* ids;
+    sphere->GetCellPoints(c, npts, ids);
+    for (vtkIdType k = 0; k < npts; ++k)
+    {
+      double a[3], b[3];
+      sphere->GetPoint(ids[k], a);
+      sphere->GetPoint(ids[(k + 1) % npts], b);
+      closest = std::min(closest, std::sqrt(vtkMath::Distance2BetweenPoints(a, b)));
+    }
+  }
   for (int bits : { 4, 8, 16 })
   {
-    // Cells of 0.5: neighbouring vertices are at least 3 cells apart, each alone in its cell.
-    auto ob = Convert(sphere, vtkPolyDataToOBuffer::UNIFORM, 40, bits);
+    auto ob = Convert(sphere, vtkPolyDataToOBuffer::UNIFORM, 80, bits);
     const double h = ob->GetSpacing()[0];
-    ASSERT_NEAR(h, 0.5, 0.01);
-    vtkNew<vtkPolyData> samples;
-    samples->SetPoints(ob->GetPoints());
-    vtkNew<vtkStaticPointLocator> locator;
-    locator->SetDataSet(samples);
-    locator->BuildLocator();
-    const double level = h / static_cast<double>(1 << bits);
+    ASSERT_GT(closest / h, std::sqrt(3.0)) << "each vertex alone in its cell";
+    // The sample of each vertex's cell (that of its nearest grid point), not the vertex's
+    // nearest sample: a neighbour cell's may be nearer to a vertex close to their common face.
+    std::map<std::tuple<int, int, int>, vtkIdType> cellSample;
+    for (vtkIdType i = 0; i < ob->GetNumberOfSamples(); ++i)
+    {
+      int ijk[3];
+      ob->GetSampleGridPoint(i, ijk);
+      ASSERT_TRUE(cellSample.emplace(std::make_tuple(ijk[0], ijk[1], ijk[2]), i).second)
+        << "uniform: one sample per cell";
+    }
+    const double level = h / static_cast<double>(1 << bits) * (1.0 + 1e-9);
+    const double* origin = ob->GetOrigin();
+    const int* dimensions = ob->GetDimensions();
     for (vtkIdType v = 0; v < sphere->GetNumberOfPoints(); ++v)
     {
       double p[3], s[3];
       sphere->GetPoint(v, p);
-      ob->GetSamplePosition(locator->FindClosestPoint(p), s);
+      int ijk[3];
       for (int a = 0; a < 3; ++a)
       {
-        EXPECT_LE(std::fabs(s[a] - p[a]), level * (1.0 + 1e-9))
+        // The poles lie on the grid's bounds, the outer faces of its first and last cells.
+        const long nearest = std::lround((p[a] - origin[a]) / h);
+        ijk[a] = static_cast<int>(std::max(0L, std::min<long>(dimensions[a] - 1, nearest)));
+      }
+      const auto it = cellSample.find(std::make_tuple(ijk[0], ijk[1], ijk[2]));
+      ASSERT_NE(it, cellSample.end()) << "vertex " << v << "'s cell has no sample";
+      ob->GetSamplePosition(it->second, s);
+      for (int a = 0; a < 3; ++a)
+      {
+        EXPECT_LE(std::fabs(s[a] - p[a]), level)
           << "vertex " << v << ", axis " << a << ", " << bits << " bits";
       }
     }
