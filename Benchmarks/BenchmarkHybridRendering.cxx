@@ -183,7 +183,8 @@ std::string Stats(vtkOBufferVolumeMapper* m)
     << ", \"bricks_occluded\": " << m->GetLastBricksOccluded()
     << ", \"rows_skipped\": " << m->GetLastRowsSkipped()
     << ", \"samples_warped\": " << m->GetLastSamplesWarped()
-    << ", \"samples_splatted\": " << m->GetLastSamplesSplatted();
+    << ", \"samples_splatted\": " << m->GetLastSamplesSplatted()
+    << ", \"strip_handovers\": " << m->GetLastStripHandovers();
   return o.str();
 }
 

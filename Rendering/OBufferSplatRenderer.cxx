@@ -5,10 +5,13 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <climits>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
 #include <memory>
+#include <mutex>
 
 namespace obuffer
 {
@@ -511,8 +514,106 @@ public:
   };
   static constexpr int TileSize = 8;
 
-  /// Composite every brick that touches rows [y0, y1).
-  void RenderStrip(int y0, int y1, SplatStatistics& stats) const
+  /// Rows handed over from a busy strip's thread to an idle one (RenderStrip, HandOver), with
+  /// their state, to be composited from the frame's brick Next on.
+  struct StripHandover
+  {
+    StripState Strip;
+    size_t Next = 0;
+  };
+
+  /// Where the strips' threads hand rows over (RenderSplats), so that they finish together
+  /// although the strips' bounds come from an estimate that misses early termination: a thread
+  /// whose strip is done asks a busy one, which answers at its next brick, when its pixels hold
+  /// every brick before it. Each pixel still takes the bricks in the same order, from one thread
+  /// at a time, so the image is the same with or without handovers. A thread that waits for an
+  /// answer is not busy, so no thread waits for a waiting one.
+  class StripExchange
+  {
+  public:
+    explicit StripExchange(int slots)
+      : Slots(new Slot[static_cast<size_t>(slots)])
+      , Count(slots)
+    {
+    }
+    void Begin(int s)
+    {
+      std::lock_guard<std::mutex> lock(this->Slots[s].Lock);
+      this->Slots[s].Busy = true;
+    }
+    /// Whether a thread waits for slot s's answer: read before each brick, so cheap.
+    bool Asked(int s) const { return this->Slots[s].Waiting.load(std::memory_order_relaxed); }
+    /// Answers with `handOver()` (which may give nothing) if still asked.
+    template <class HandOver>
+    void Answer(int s, HandOver&& handOver)
+    {
+      this->Respond(s, handOver, true);
+    }
+    /// Slot s has nothing left: a pending question is answered with nothing, and no other
+    /// comes (in one step, or a question asked in between would wait for ever).
+    void End(int s)
+    {
+      this->Respond(s, []() { return StripHandover(); }, false);
+    }
+    /// Asks the busy slots in turn for rows, for slot s; true with the first rows given.
+    bool Take(int s, StripState& strip, size_t& next)
+    {
+      for (int k = 1; k < this->Count; ++k)
+      {
+        Slot& slot = this->Slots[(s + k) % this->Count];
+        std::unique_lock<std::mutex> lock(slot.Lock);
+        if (!slot.Busy || slot.Asked)
+        {
+          continue;
+        }
+        slot.Asked = true;
+        slot.Waiting.store(true, std::memory_order_relaxed);
+        slot.Ready.wait(lock, [&slot]() { return slot.Answered; });
+        StripHandover given = std::move(slot.Handover);
+        slot.Asked = slot.Answered = false;
+        if (given.Strip.Y0 < given.Strip.Y1)
+        {
+          strip = std::move(given.Strip);
+          next = given.Next;
+          return true;
+        }
+      }
+      return false;
+    }
+
+  private:
+    template <class HandOver>
+    void Respond(int s, const HandOver& handOver, bool busy)
+    {
+      Slot& slot = this->Slots[s];
+      {
+        std::lock_guard<std::mutex> lock(slot.Lock);
+        slot.Busy = busy;
+        if (!slot.Asked || slot.Answered)
+        {
+          return;
+        }
+        slot.Handover = handOver();
+        slot.Answered = true;
+        slot.Waiting.store(false, std::memory_order_relaxed);
+      }
+      slot.Ready.notify_all();
+    }
+    struct Slot
+    {
+      std::mutex Lock;
+      std::condition_variable Ready;
+      bool Busy = false, Asked = false, Answered = false; // under Lock
+      std::atomic<bool> Waiting{ false };                 // Asked and not Answered
+      StripHandover Handover;
+    };
+    std::unique_ptr<Slot[]> Slots;
+    int Count;
+  };
+
+  /// Composite every brick that touches rows [y0, y1), then (with an exchange) whatever rows
+  /// other strips' threads hand over, until none is left.
+  void RenderStrip(int y0, int y1, StripExchange* exchange, int slot, SplatStatistics& stats) const
   {
     const int width = this->Cam.Width;
     // The strip's rows are cleared by its own thread, which then finds them in its cache.
@@ -525,8 +626,6 @@ public:
     }
     std::fill(this->PixelOpaque.get() + p0, this->PixelOpaque.get() + p1, std::uint8_t(0));
     StripState strip;
-    strip.PixelOpaque = this->PixelOpaque.get();
-    strip.Width = width;
     strip.Y0 = y0;
     strip.Y1 = y1;
     strip.Open = static_cast<std::int64_t>(y1 - y0) * width;
@@ -542,28 +641,123 @@ public:
           rows * std::min(TileSize, width - t * TileSize);
       }
     }
+    size_t first = 0;
     std::vector<std::int64_t> rowStart;
-    for (const FrameBrick& fb : this->Bricks)
+    do
     {
-      if (fb.YMax < y0 || fb.YMin >= y1)
+      strip.PixelOpaque = this->PixelOpaque.get();
+      strip.Width = width;
+      if (exchange)
       {
-        continue;
+        exchange->Begin(slot);
       }
-      const bool occluded = this->Opt.MaximumIntensity
-        ? this->In.BrickMaximum && this->Dominated(fb, y0, y1)
-        : strip.Open <= 0 || strip.TilesOpaque<true>(fb.XMin, fb.XMax, fb.YMin, fb.YMax);
-      if (this->Opt.EarlyTermination && occluded)
+      for (size_t k = first; k < this->Bricks.size(); ++k)
       {
-        ++stats.BricksOccluded;
-        continue;
+        if (exchange && exchange->Asked(slot))
+        {
+          exchange->Answer(slot, [&]() { return this->HandOver(k, strip); });
+        }
+        const FrameBrick& fb = this->Bricks[k];
+        if (fb.YMax < strip.Y0 || fb.YMin >= strip.Y1)
+        {
+          continue;
+        }
+        const bool occluded = this->Opt.MaximumIntensity
+          ? this->In.BrickMaximum && this->Dominated(fb, strip.Y0, strip.Y1)
+          : strip.Open <= 0 || strip.TilesOpaque<true>(fb.XMin, fb.XMax, fb.YMin, fb.YMax);
+        if (this->Opt.EarlyTermination && occluded)
+        {
+          ++stats.BricksOccluded;
+          continue;
+        }
+        this->RenderBrick(fb, strip.Y0, strip.Y1, rowStart, strip, stats);
       }
-      this->RenderBrick(fb, y0, y1, rowStart, strip, stats);
-    }
-    if (this->Opt.MaximumIntensity)
-    {
-      this->ResolveMaximum(p0, p1);
-    }
+      if (exchange)
+      {
+        exchange->End(slot);
+      }
+      // Each row is resolved once, by the thread that composited its last brick.
+      if (this->Opt.MaximumIntensity)
+      {
+        this->ResolveMaximum(static_cast<std::int64_t>(strip.Y0) * width,
+          static_cast<std::int64_t>(strip.Y1) * width);
+      }
+    } while (exchange && exchange->Take(slot, strip, first) && ++stats.Handovers);
   }
+
+  /// The rows of `strip` to hand over before its brick `next`: the lower tile rows holding
+  /// about half of its remaining work (each remaining brick's samples spread over its rows, as
+  /// RenderSplats estimates, times the share of the tile row still open), with their state; the
+  /// strip keeps the rest. None (an empty strip) when too little work is left to pay for it.
+  StripHandover HandOver(size_t next, StripState& strip) const
+  {
+    StripHandover out;
+    const int tileRows = (strip.Y1 - strip.Y0 + TileSize - 1) / TileSize;
+    if (tileRows < 2 || strip.Open <= 0)
+    {
+      return out;
+    }
+    std::vector<double> rowWork(static_cast<size_t>(strip.Y1 - strip.Y0) + 1, 0.0);
+    for (size_t k = next; k < this->Bricks.size(); ++k)
+    {
+      const FrameBrick& fb = this->Bricks[k];
+      const int r0 = std::max(fb.YMin, strip.Y0), r1 = std::min(fb.YMax, strip.Y1 - 1);
+      if (r0 > r1)
+      {
+        continue;
+      }
+      const double n =
+        static_cast<double>(this->In.BrickStarts[fb.Index + 1] - this->In.BrickStarts[fb.Index]);
+      const double perRow = (n + 64.0) / (fb.YMax - fb.YMin + 1);
+      rowWork[static_cast<size_t>(r0 - strip.Y0)] += perRow;
+      rowWork[static_cast<size_t>(r1 + 1 - strip.Y0)] -= perRow;
+    }
+    std::vector<double> tileWork(static_cast<size_t>(tileRows), 0.0);
+    double running = 0.0, total = 0.0;
+    for (int y = 0; y < strip.Y1 - strip.Y0; ++y)
+    {
+      running += rowWork[static_cast<size_t>(y)];
+      tileWork[static_cast<size_t>(y / TileSize)] += running;
+    }
+    for (int r = 0; r < tileRows; ++r)
+    {
+      std::int64_t open = 0;
+      for (int t = 0; t < strip.TilesPerRow; ++t)
+      {
+        open += strip.TileOpen[static_cast<size_t>(r * strip.TilesPerRow + t)];
+      }
+      const int rows = std::min(TileSize, strip.Y1 - strip.Y0 - r * TileSize);
+      tileWork[static_cast<size_t>(r)] *= static_cast<double>(open) / (rows * strip.Width);
+      total += tileWork[static_cast<size_t>(r)];
+    }
+    if (total < MinimumHandover)
+    {
+      return out;
+    }
+    int keep = 0;
+    for (double done = 0.0; keep < tileRows && done < 0.5 * total; ++keep)
+    {
+      done += tileWork[static_cast<size_t>(keep)];
+    }
+    keep = std::max(1, std::min(tileRows - 1, keep));
+    out.Next = next;
+    out.Strip.Y0 = strip.Y0 + keep * TileSize;
+    out.Strip.Y1 = strip.Y1;
+    out.Strip.TilesPerRow = strip.TilesPerRow;
+    out.Strip.TileOpen.assign(strip.TileOpen.begin() + keep * strip.TilesPerRow,
+      strip.TileOpen.begin() + tileRows * strip.TilesPerRow);
+    for (const int open : out.Strip.TileOpen)
+    {
+      out.Strip.Open += open;
+    }
+    strip.Y1 = out.Strip.Y0;
+    strip.Open -= out.Strip.Open;
+    strip.TileOpen.resize(static_cast<size_t>(keep) * strip.TilesPerRow);
+    return out;
+  }
+  /// Remaining work (samples, as HandOver counts them) below which a strip keeps its rows: a
+  /// handover costs the wait for the next brick and the bricks then warped by both threads.
+  static constexpr double MinimumHandover = 4096.0;
 
   void RenderBrick(const FrameBrick& fb, int y0, int y1, std::vector<std::int64_t>& rowStart,
     StripState& strip, SplatStatistics& stats) const
@@ -1554,7 +1748,10 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
   // brick touching two strips is warped by both, so few strips are best: two per thread
   // warped 2.8 times as many samples that fell outside their strip, and made frames 4-9 %
   // slower in every case of the rendering benchmark. The bounds are put at equal shares of
-  // the work, estimated as each brick's samples spread over its rows.
+  // the work, estimated as each brick's samples spread over its rows; where that misses (early
+  // termination, a thread slowed by others), a thread done early takes over rows of a busy one
+  // (StripExchange): the slower of two strips took 1.06x their mean time without this, 1.002x
+  // with it, and frames were 4-17 % faster (paired, cases 1-3 of the rendering benchmark).
   const int height = camera.Height;
   std::vector<double> rowWork(static_cast<size_t>(height) + 1, 0.0);
   for (const FrameBrick& fb : renderer.Bricks)
@@ -1590,13 +1787,15 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
     }
   }
   std::vector<SplatStatistics> stripStats(static_cast<size_t>(strips));
+  Renderer::StripExchange exchange(strips);
   vtkSMPTools::For(0, strips, 1, [&](int s0, int s1) {
     for (int s = s0; s < s1; ++s)
     {
       const int y0 = bounds[static_cast<size_t>(s)], y1 = bounds[static_cast<size_t>(s) + 1];
       if (y0 < y1)
       {
-        renderer.RenderStrip(y0, y1, stripStats[static_cast<size_t>(s)]);
+        renderer.RenderStrip(y0, y1, strips > 1 ? &exchange : nullptr, s,
+          stripStats[static_cast<size_t>(s)]);
       }
     }
   });
@@ -1606,6 +1805,7 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
     stats.SamplesSplatted += s.SamplesSplatted;
     stats.BricksOccluded += s.BricksOccluded;
     stats.RowsSkipped += s.RowsSkipped;
+    stats.Handovers += s.Handovers;
   }
   if (statistics)
   {

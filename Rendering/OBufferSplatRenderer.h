@@ -169,6 +169,7 @@ struct SplatStatistics
   std::int64_t RowsSkipped = 0; ///< brick rows outside the strip or behind opaque pixels
   std::int64_t SamplesWarped = 0;
   std::int64_t SamplesSplatted = 0;
+  std::int64_t Handovers = 0; ///< rows handed from one strip's thread to another
 };
 
 /**

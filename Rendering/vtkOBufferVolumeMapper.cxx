@@ -925,6 +925,7 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   this->LastRowsSkipped = stats.RowsSkipped;
   this->LastSamplesWarped = stats.SamplesWarped;
   this->LastSamplesSplatted = stats.SamplesSplatted;
+  this->LastStripHandovers = stats.Handovers;
 
   // Premultiplied 16-bit RGBA over whatever is drawn, in front of it (the depth test was done
   // per sample against the depth buffer).

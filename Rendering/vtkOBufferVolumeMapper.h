@@ -164,7 +164,8 @@ public:
   ///@{
   /// What the last render did: the level of detail it rendered (0: the input), bricks in the O-buffer, skipped as transparent, culled, left
   /// out behind opaque pixels, brick rows left out (off their image strip or behind opaque
-  /// pixels), and samples warped and splatted.
+  /// pixels), samples warped and splatted, and how often a thread handed rows of its image
+  /// strip to an idle one (to finish together).
   vtkGetMacro(LastLevel, int);
   vtkGetMacro(LastNumberOfBricks, vtkIdType);
   vtkGetMacro(LastBricksTransparent, vtkIdType);
@@ -173,6 +174,7 @@ public:
   vtkGetMacro(LastRowsSkipped, vtkIdType);
   vtkGetMacro(LastSamplesWarped, vtkIdType);
   vtkGetMacro(LastSamplesSplatted, vtkIdType);
+  vtkGetMacro(LastStripHandovers, vtkIdType);
   /// Seconds the last frame spent splatting (the rest of Render: classification when the
   /// transfer functions changed, the depth-buffer read, drawing the image).
   vtkGetMacro(LastSplatTime, double);
@@ -230,6 +232,7 @@ protected:
   vtkIdType LastBricksCulled = 0;
   vtkIdType LastBricksOccluded = 0;
   vtkIdType LastRowsSkipped = 0;
+  vtkIdType LastStripHandovers = 0;
   vtkIdType LastSamplesWarped = 0;
   vtkIdType LastSamplesSplatted = 0;
   double LastSplatTime = 0.0;

@@ -312,7 +312,10 @@ TEST(SplatMapperStability, SwitchesKeepTheImage)
   Scene scene(ob);
   const double d[3] = { 0.48, 0.6, 0.64 };
   scene.View(d, 110.0);
-  const auto reference = scene.Render();
+  // Work is counted on one thread: on more, rows handed from one thread to another have the
+  // bricks across their boundary warped by both, as often as the threads' timing makes.
+  std::vector<float> reference;
+  vtkSMPTools::LocalScope(vtkSMPTools::Config{ 1 }, [&]() { reference = scene.Render(); });
   const vtkIdType warped = scene.Mapper->GetLastSamplesWarped();
 
   scene.Mapper->UseLookupTableWarpingOff();
@@ -328,8 +331,9 @@ TEST(SplatMapperStability, SwitchesKeepTheImage)
   scene.Mapper->SkipTransparentBricksOn();
 
   scene.Mapper->EarlyTerminationOff();
-  EXPECT_GT(Psnr(reference, scene.Render()), 40.0)
-    << "early termination stops at 1 - 255 / 32768";
+  std::vector<float> all;
+  vtkSMPTools::LocalScope(vtkSMPTools::Config{ 1 }, [&]() { all = scene.Render(); });
+  EXPECT_GT(Psnr(reference, all), 40.0) << "early termination stops at 1 - 255 / 32768";
   EXPECT_GE(scene.Mapper->GetLastSamplesWarped(), warped);
   scene.Mapper->EarlyTerminationOn();
 
@@ -479,6 +483,51 @@ TEST(SplatMapperStability, SameImageOnOneTwoAndFourThreads)
   scene.Mapper->Modified();
   vtkSMPTools::LocalScope(vtkSMPTools::Config{ 4 }, [&]() { four = scene.Render(); });
   EXPECT_EQ(one, four);
+}
+
+// The strips' bounds come from an estimate of their work that misses early termination: with
+// an opaque (and, for maximum intensity, uniform) lower half in front of the view and a
+// translucent, noisy upper half, the lower strip's thread is done long before the upper one,
+// which hands it rows at a brick boundary. The image
+// stays that of one thread, composited and (maximum intensity) resolved row by row, on two and
+// four threads. Handovers need both threads running at once; a few renders make that sure.
+TEST(SplatMapperStability, RowsHandedToAnIdleThreadLeaveTheImageUnchanged)
+{
+  auto ob = Volume([](const double* x, double r) {
+    // Noise in the upper half: maximum intensity leaves out few of its bricks there.
+    const double noise = std::fabs(std::sin(12.9898 * x[0] + 78.233 * x[1] + 37.719 * x[2]));
+    return r > 23.0 ? std::nan("") : (x[1] < 0.0 ? 3.0 : 0.3 + 0.2 * noise);
+  });
+  Scene scene(ob);
+  // Cells of 8 pixels: frames long enough that a thread asks while much of the other's work is
+  // left, however late the second thread starts.
+  scene.Window->SetSize(480, 480);
+  const double d[3] = { 0.1, 0.15, 0.98 };
+  scene.View(d, 110.0);
+  for (const bool maximum : { false, true })
+  {
+    if (maximum)
+    {
+      scene.Mapper->SetBlendModeToMaximumIntensity();
+    }
+    std::vector<float> one;
+    vtkSMPTools::LocalScope(vtkSMPTools::Config{ 1 }, [&]() { one = scene.Render(); });
+    EXPECT_EQ(scene.Mapper->GetLastStripHandovers(), 0);
+    for (const int threads : { 2, 4 })
+    {
+      // Frames in one scope: its threads, once started, are there from a frame's start.
+      vtkIdType handovers = 0;
+      vtkSMPTools::LocalScope(vtkSMPTools::Config{ threads }, [&]() {
+        for (int attempt = 0; attempt < 20 && handovers == 0; ++attempt)
+        {
+          scene.Mapper->Modified();
+          EXPECT_EQ(scene.Render(), one) << threads << " threads, maximum intensity " << maximum;
+          handovers += scene.Mapper->GetLastStripHandovers();
+        }
+      });
+      EXPECT_GT(handovers, 0) << threads << " threads, maximum intensity " << maximum;
+    }
+  }
 }
 
 // A translucent sphere converted without any array (no scalars: every sample takes the colour
