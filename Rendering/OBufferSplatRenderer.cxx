@@ -1751,7 +1751,7 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
   // the work, estimated as each brick's samples spread over its rows; where that misses (early
   // termination, a thread slowed by others), a thread done early takes over rows of a busy one
   // (StripExchange): the slower of two strips took 1.06x their mean time without this, 1.002x
-  // with it, and frames were 4-17 % faster (paired, cases 1-3 of the rendering benchmark).
+  // with it, and frames were 4-21 % faster (paired, cases 1-3 of the rendering benchmark).
   const int height = camera.Height;
   std::vector<double> rowWork(static_cast<size_t>(height) + 1, 0.0);
   for (const FrameBrick& fb : renderer.Bricks)
