@@ -162,10 +162,12 @@ public:
   ///@}
 
   ///@{
-  /// What the last render did: the level of detail it rendered (0: the input), bricks in the O-buffer, skipped as transparent, culled, left
-  /// out behind opaque pixels, brick rows left out (off their image strip or behind opaque
-  /// pixels), samples warped and splatted, and how often a thread handed rows of its image
-  /// strip to an idle one (to finish together).
+  /// What the last render did: the level of detail it rendered (0: the input), bricks in the
+  /// O-buffer, skipped as transparent, culled, left out behind opaque pixels, brick rows left
+  /// out (off their image strip or behind opaque pixels), samples warped and splatted, and how
+  /// often a thread handed rows of its image strip to an idle one (to finish together). With
+  /// more than one thread the counts vary a little from run to run, the image not: the bricks
+  /// across rows handed over are warped by both threads.
   vtkGetMacro(LastLevel, int);
   vtkGetMacro(LastNumberOfBricks, vtkIdType);
   vtkGetMacro(LastBricksTransparent, vtkIdType);
