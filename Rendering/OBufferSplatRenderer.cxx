@@ -641,12 +641,12 @@ public:
           rows * std::min(TileSize, width - t * TileSize);
       }
     }
+    strip.PixelOpaque = this->PixelOpaque.get();
+    strip.Width = width;
     size_t first = 0;
     std::vector<std::int64_t> rowStart;
-    do
+    for (;;)
     {
-      strip.PixelOpaque = this->PixelOpaque.get();
-      strip.Width = width;
       if (exchange)
       {
         exchange->Begin(slot);
@@ -682,13 +682,47 @@ public:
         this->ResolveMaximum(static_cast<std::int64_t>(strip.Y0) * width,
           static_cast<std::int64_t>(strip.Y1) * width);
       }
-    } while (exchange && exchange->Take(slot, strip, first) && ++stats.Handovers);
+      if (!exchange || !exchange->Take(slot, strip, first))
+      {
+        return;
+      }
+      ++stats.Handovers;
+    }
+  }
+
+  /// The estimated work of each row in [y0, y1) from the frame's brick `first` on: each
+  /// brick's samples, plus its own traversal, spread evenly over its rows.
+  std::vector<double> RowWork(size_t first, int y0, int y1) const
+  {
+    std::vector<double> work(static_cast<size_t>(y1 - y0) + 1, 0.0);
+    for (size_t k = first; k < this->Bricks.size(); ++k)
+    {
+      const FrameBrick& fb = this->Bricks[k];
+      const int r0 = std::max(fb.YMin, y0), r1 = std::min(fb.YMax, y1 - 1);
+      if (r0 > r1)
+      {
+        continue;
+      }
+      const double n =
+        static_cast<double>(this->In.BrickStarts[fb.Index + 1] - this->In.BrickStarts[fb.Index]);
+      const double perRow = (n + 64.0) / (fb.YMax - fb.YMin + 1);
+      work[static_cast<size_t>(r0 - y0)] += perRow;
+      work[static_cast<size_t>(r1 + 1 - y0)] -= perRow;
+    }
+    double running = 0.0;
+    for (double& row : work)
+    {
+      running += row;
+      row = running;
+    }
+    work.pop_back();
+    return work;
   }
 
   /// The rows of `strip` to hand over before its brick `next`: the lower tile rows holding
-  /// about half of its remaining work (each remaining brick's samples spread over its rows, as
-  /// RenderSplats estimates, times the share of the tile row still open), with their state; the
-  /// strip keeps the rest. None (an empty strip) when too little work is left to pay for it.
+  /// about half of its remaining work (RowWork of the remaining bricks, times the share of
+  /// the tile row still open), with their state; the strip keeps the rest. None (an empty
+  /// strip) when too little work is left to pay for it.
   StripHandover HandOver(size_t next, StripState& strip) const
   {
     StripHandover out;
@@ -697,27 +731,12 @@ public:
     {
       return out;
     }
-    std::vector<double> rowWork(static_cast<size_t>(strip.Y1 - strip.Y0) + 1, 0.0);
-    for (size_t k = next; k < this->Bricks.size(); ++k)
-    {
-      const FrameBrick& fb = this->Bricks[k];
-      const int r0 = std::max(fb.YMin, strip.Y0), r1 = std::min(fb.YMax, strip.Y1 - 1);
-      if (r0 > r1)
-      {
-        continue;
-      }
-      const double n =
-        static_cast<double>(this->In.BrickStarts[fb.Index + 1] - this->In.BrickStarts[fb.Index]);
-      const double perRow = (n + 64.0) / (fb.YMax - fb.YMin + 1);
-      rowWork[static_cast<size_t>(r0 - strip.Y0)] += perRow;
-      rowWork[static_cast<size_t>(r1 + 1 - strip.Y0)] -= perRow;
-    }
+    const std::vector<double> rowWork = this->RowWork(next, strip.Y0, strip.Y1);
     std::vector<double> tileWork(static_cast<size_t>(tileRows), 0.0);
-    double running = 0.0, total = 0.0;
+    double total = 0.0;
     for (int y = 0; y < strip.Y1 - strip.Y0; ++y)
     {
-      running += rowWork[static_cast<size_t>(y)];
-      tileWork[static_cast<size_t>(y / TileSize)] += running;
+      tileWork[static_cast<size_t>(y / TileSize)] += rowWork[static_cast<size_t>(y)];
     }
     for (int r = 0; r < tileRows; ++r)
     {
@@ -744,6 +763,8 @@ public:
     out.Strip.Y0 = strip.Y0 + keep * TileSize;
     out.Strip.Y1 = strip.Y1;
     out.Strip.TilesPerRow = strip.TilesPerRow;
+    out.Strip.PixelOpaque = strip.PixelOpaque;
+    out.Strip.Width = strip.Width;
     out.Strip.TileOpen.assign(strip.TileOpen.begin() + keep * strip.TilesPerRow,
       strip.TileOpen.begin() + tileRows * strip.TilesPerRow);
     for (const int open : out.Strip.TileOpen)
@@ -1753,26 +1774,11 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
   // (StripExchange): the slower of two strips took 1.06x their mean time without this, 1.002x
   // with it, and frames were 4-21 % faster (paired, cases 1-3 of the rendering benchmark).
   const int height = camera.Height;
-  std::vector<double> rowWork(static_cast<size_t>(height) + 1, 0.0);
-  for (const FrameBrick& fb : renderer.Bricks)
+  const std::vector<double> rowWork = renderer.RowWork(0, 0, height);
+  double total = 0.0;
+  for (const double row : rowWork)
   {
-    const int r0 = std::max(0, fb.YMin), r1 = std::min(height - 1, fb.YMax);
-    if (r0 > r1)
-    {
-      continue;
-    }
-    const double n =
-      static_cast<double>(input.BrickStarts[fb.Index + 1] - input.BrickStarts[fb.Index]);
-    const double perRow = (n + 64.0) / (r1 - r0 + 1); // + the brick's own traversal
-    rowWork[static_cast<size_t>(r0)] += perRow;
-    rowWork[static_cast<size_t>(r1) + 1] -= perRow;
-  }
-  double total = 0.0, running = 0.0;
-  for (int y = 0; y < height; ++y)
-  {
-    running += rowWork[static_cast<size_t>(y)];
-    rowWork[static_cast<size_t>(y)] = running; // the work of row y
-    total += running;
+    total += row;
   }
   const int strips = std::max(1, std::min(height, vtkSMPTools::GetEstimatedNumberOfThreads()));
   std::vector<int> bounds(static_cast<size_t>(strips) + 1, height);
