@@ -10,6 +10,7 @@ set(nowrap_classes
 set(nowrap_headers
   OBufferBulkAllocator.h
   OBufferGrid.h
+  OBufferPrefetch.h
   OBufferRadixSort.h)
 
 vtk_module_add_module(OBuffer::DataModel

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkOBufferBuilder.h"
 
+#include "OBufferPrefetch.h"
 #include "OBufferRadixSort.h"
 
 #include "OBufferGrid.h"
@@ -27,6 +28,7 @@ vtkStandardNewMacro(vtkOBufferBuilder);
 
 namespace
 {
+using obuffer::Prefetch;
 /**
  * How a sample sorts. The render order is (key, id); ids are unique, so it is a total order and
  * the same on any number of threads.
@@ -101,19 +103,6 @@ vtkIdType ExclusiveScan(std::vector<vtkIdType>& v)
  * ids are scattered, and without it every read waits for memory.
  */
 constexpr vtkIdType PrefetchDistance = 32;
-
-inline void Prefetch(const void* p)
-{
-#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
-  // Not __builtin_prefetch: GCC 12 drops it from some of the loops below. A prefetch never
-  // faults, and the compiler emits no load for the operand.
-  asm volatile("prefetcht0 %0" : : "m"(*static_cast<const char*>(p)));
-#elif defined(__GNUC__) || defined(__clang__)
-  __builtin_prefetch(p);
-#else
-  (void)p;
-#endif
-}
 
 /// dst[j] = src[id(j)] for tuples of Bytes bytes, in parallel.
 template <size_t Bytes, typename IdOf>

@@ -2,6 +2,7 @@
 #include "OBufferMeshSampler.h"
 
 #include "OBufferGeometry.h"
+#include "OBufferPrefetch.h"
 #include "OBufferRadixSort.h"
 #include "vtkSMPThreadLocal.h"
 #include "vtkSMPTools.h"
@@ -892,19 +893,20 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   mesh.Area.resize(static_cast<size_t>(nt));
   // Each triangle takes three dependent reads at random places: its point ids, their new ids,
   // the new points. Each is asked for ahead, 24, 16 and 8 triangles before its use, so that
-  // the misses overlap (paired in one process, M1 at 512^3 converts 1.6 % faster).
+  // the misses overlap: this loop takes 19.0 ms instead of 24.3 for M1 at 512^3 (medians,
+  // timed in turns in one process), about 1 % of the conversion.
   auto cornerIds = [&](std::int64_t t) { return input.Triangles + 3 * triangleOrder[t].Id; };
   auto prefetchAhead = [&](std::int64_t t, std::int64_t end) {
     if (t + 24 < end)
     {
-      __builtin_prefetch(cornerIds(t + 24));
+      Prefetch(cornerIds(t + 24));
     }
     if (t + 16 < end)
     {
       const std::int64_t* ids = cornerIds(t + 16);
       for (int k = 0; k < 3; ++k)
       {
-        __builtin_prefetch(newPoint.data() + ids[k]);
+        Prefetch(newPoint.data() + ids[k]);
       }
     }
     if (t + 8 < end)
@@ -912,7 +914,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       const std::int64_t* ids = cornerIds(t + 8);
       for (int k = 0; k < 3; ++k)
       {
-        __builtin_prefetch(mesh.P.data() + newPoint[static_cast<size_t>(ids[k])]);
+        Prefetch(mesh.P.data() + newPoint[static_cast<size_t>(ids[k])]);
       }
     }
   };

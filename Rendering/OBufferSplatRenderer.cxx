@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "OBufferSplatRenderer.h"
 
+#include "OBufferPrefetch.h"
+
 #include "vtkSMPTools.h"
 
 #include <algorithm>
@@ -835,7 +837,7 @@ public:
     for (std::int64_t k = begin; k < end; ++k)
     {
       const std::int64_t i = sample(k);
-      __builtin_prefetch(this->In.Samples + i);
+      Prefetch(this->In.Samples + i);
       ++rowStart[static_cast<size_t>((this->In.LocalIndex[i] >> shift) + 1)];
     }
     for (int r = 0; r < rows; ++r)
