@@ -1003,7 +1003,9 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   // Cell runs, and the sorted keys of the cells (for the neighbour lookups of the Poisson pass):
   // the runs of each part found in one pass over the incidences and kept by the part, then
   // copied, so that the arrays have their exact sizes. Two passes over the 4.9 M incidences of
-  // M1 at 512^3 (one to count, one to write) took 65-72 ms, this one 20-28.
+  // M1 at 512^3 (one to count, one to write) took 65-72 ms, this one 20-28; with the parts'
+  // 256 KiB buffers in bulk blocks (kept from run to run) instead of std::vector's (which glibc
+  // maps afresh each time, about 4,800 page faults a conversion) it takes 6.
   struct Run
   {
     std::int64_t Start;
@@ -1011,7 +1013,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   };
   const std::int64_t parts = std::max<std::int64_t>(1, std::min<std::int64_t>(ni / 65536, 256));
   auto partBegin = [&](std::int64_t p) { return ni * p / parts; };
-  std::vector<std::vector<Run>> partRuns(static_cast<size_t>(parts));
+  std::vector<BulkVector<Run>> partRuns(static_cast<size_t>(parts));
   for (std::int64_t p = 0; p < parts; ++p)
   {
     // Reserved here, not by the threads (as the incidences above).
@@ -1021,7 +1023,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   vtkSMPTools::For(0, parts, 1, [&](std::int64_t p0, std::int64_t p1) {
     for (std::int64_t p = p0; p < p1; ++p)
     {
-      std::vector<Run>& runs = partRuns[static_cast<size_t>(p)];
+      BulkVector<Run>& runs = partRuns[static_cast<size_t>(p)];
       const std::int64_t begin = partBegin(p), end = partBegin(p + 1);
       std::uint64_t previous = begin > 0 ? incidences[begin - 1].Key : 0;
       for (std::int64_t i = begin; i < end; ++i)
@@ -1054,7 +1056,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
         cellStart[static_cast<size_t>(c)] = run.Start;
         cellKeys[static_cast<size_t>(c++)] = run.Key;
       }
-      std::vector<Run>().swap(partRuns[static_cast<size_t>(p)]);
+      BulkVector<Run>().swap(partRuns[static_cast<size_t>(p)]);
     }
   });
   cellStart[static_cast<size_t>(numberOfCells)] = ni;
@@ -1068,6 +1070,18 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   {
     out.Samples.reserve(static_cast<size_t>(CellBlock + CellBlock / 4)); // here, as above
   }
+  // A cell reads the planes and corner ids of its triangles, which are in cell order but
+  // not next to each other: asked for two cells ahead, so that the misses overlap (the pass
+  // takes 158 ms instead of 162 for M1 at 512^3, timed in turns in one process).
+  auto prefetchTriangles = [&](std::int64_t c) {
+    const Incidence* end = incidences.get() + cellStart[static_cast<size_t>(c + 1)];
+    for (const Incidence* it = incidences.get() + cellStart[static_cast<size_t>(c)]; it != end;
+         ++it)
+    {
+      Prefetch(mesh.Planes.data() + it->Triangle);
+      Prefetch(mesh.T + 3 * it->Triangle);
+    }
+  };
   BulkVector<std::int64_t> cellFirst; // block-local
   AssignInParallel(cellFirst, static_cast<size_t>(numberOfCells), std::int64_t(-1));
   vtkSMPTools::For(0, blocks, 1, [&](std::int64_t b0, std::int64_t b1) {
@@ -1078,6 +1092,10 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       const std::int64_t c1 = std::min(numberOfCells, (b + 1) * CellBlock);
       for (std::int64_t c = b * CellBlock; c < c1; ++c)
       {
+        if (c + 2 < c1)
+        {
+          prefetchTriangles(c + 2);
+        }
         const Incidence* begin = incidences.get() + cellStart[static_cast<size_t>(c)];
         const Incidence* end = incidences.get() + cellStart[static_cast<size_t>(c + 1)];
         std::int64_t ijk[3];
@@ -1165,13 +1183,37 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       // The table's cells (a range of cellKeys), to clear just their entries on leaving it: a
       // surface fills a small part of its bricks, and clearing all 4096 entries cost more.
       auto tableFirst = cellKeys.begin(), tableEnd = cellKeys.begin();
+      // The part's deferred samples, listed first so that what the cells four and two ahead
+      // will read is asked for now: their incidences, then (those having arrived) their
+      // triangles' planes and corner ids. A cell whose centroid is too near a neighbour's
+      // sample reads them, at places the hardware prefetcher cannot guess; the pass takes 73 ms
+      // instead of 81 for M1 at 512^3 (timed in turns in one process).
+      std::vector<std::int64_t> deferred;
       for (std::int64_t i = begin; i < end; ++i)
       {
-        const std::int64_t c = deferredCell[static_cast<size_t>(i)];
-        if (c < 0)
+        if (deferredCell[static_cast<size_t>(i)] >= 0)
         {
-          continue;
+          deferred.push_back(i);
         }
+      }
+      auto cellAhead = [&](size_t k) { return deferredCell[static_cast<size_t>(deferred[k])]; };
+      for (size_t k = 0; k < deferred.size(); ++k)
+      {
+        if (k + 4 < deferred.size())
+        {
+          const std::int64_t ahead = cellAhead(k + 4);
+          const Incidence* first = incidences.get() + cellStart[static_cast<size_t>(ahead)];
+          const Incidence* last = incidences.get() + cellStart[static_cast<size_t>(ahead + 1)] - 1;
+          Prefetch(first);
+          Prefetch(reinterpret_cast<const char*>(first) + 64);
+          Prefetch(last);
+        }
+        if (k + 2 < deferred.size())
+        {
+          prefetchTriangles(cellAhead(k + 2));
+        }
+        const std::int64_t i = deferred[k];
+        const std::int64_t c = deferredCell[static_cast<size_t>(i)];
         const std::uint64_t brick = cellKeys[static_cast<size_t>(c)] >> LocalIndexBits;
         if (brick != tableBrick)
         {
