@@ -591,26 +591,31 @@ public:
         sheet.push_back(&p);
       }
     }
-    auto& candidates = scratch.Candidates;
-    candidates.clear();
-    candidates.push_back({ current, sample.Triangle, 0.0 });
+    // Written in place (room for the most a sheet's polygons can have; the buffer only grows),
+    // not pushed back one at a time, whose calls cost more than the writes (the pass took 75 ms
+    // instead of 72 for M1 at 512^3, timed in turns in one process).
+    auto& buffer = scratch.Candidates;
+    buffer.resize(std::max(buffer.size(), 1 + 2 * Polygon::Capacity * sheet.size()));
+    Candidate* const first = buffer.data();
+    Candidate* next = first;
+    double widest2 = 0.0;
+    auto add = [&](const Vec3& x, std::int64_t triangle) {
+      const double c2 = clearance2(x);
+      *next++ = { x, triangle, c2 };
+      widest2 = std::max(widest2, c2);
+    };
+    add(current, sample.Triangle);
     for (const Piece* p : sheet)
     {
       const Polygon& poly = this->PolygonOf(*p, box);
       for (int v = 0; v < poly.N; ++v)
       {
-        candidates.push_back({ (poly.V[v] + current) * 0.5, p->Triangle, 0.0 });
-        candidates.push_back({ poly.V[v], p->Triangle, 0.0 });
+        add((poly.V[v] + current) * 0.5, p->Triangle);
+        add(poly.V[v], p->Triangle);
       }
     }
     // The radius shrinks until a candidate keeps it: the first radius of the sequence not above
     // the widest clearance. Then the candidate nearest the centroid among those keeping it.
-    double widest2 = 0.0;
-    for (auto& c : candidates)
-    {
-      c.Clearance2 = clearance2(c.X);
-      widest2 = std::max(widest2, c.Clearance2);
-    }
     double r = PoissonStart;
     while (r >= PoissonSmallest && widest2 < r * r)
     {
@@ -622,16 +627,16 @@ public:
     }
     const Candidate* best = nullptr;
     double bestD2 = std::numeric_limits<double>::max();
-    for (const auto& c : candidates)
+    for (const Candidate* c = first; c != next; ++c)
     {
-      const double d2 = Dot(c.X - current, c.X - current);
-      if (d2 < bestD2 && c.Clearance2 >= r * r)
+      const double d2 = Dot(c->X - current, c->X - current);
+      if (d2 < bestD2 && c->Clearance2 >= r * r)
       {
         bestD2 = d2;
-        best = &c;
+        best = c;
       }
     }
-    if (best == &candidates.front())
+    if (best == first)
     {
       return; // the sample keeps its place (where Finish put it)
     }
