@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <type_traits>
 
 vtkStandardNewMacro(vtkPolyDataToOBuffer);
 
@@ -42,6 +43,31 @@ void ForPointChunks(vtkPoints* points, const Body& body)
         points->GetData(), worker))
   {
     worker(points->GetData());
+  }
+}
+
+/// Runs body(source, target) with the tuple ranges of two arrays of one class (`target` made
+/// by source->NewInstance()): of their own value type for the arrays vtkArrayDispatch knows,
+/// so that the samples' attributes are read and written without two virtual calls per value
+/// (copying M1's cell array to 0.9 M samples took 9 ms that way); through vtkDataArray for
+/// others.
+template <typename Body>
+void WithTypedRanges(vtkDataArray* source, vtkDataArray* target, const Body& body)
+{
+  auto worker = [&](auto* typedSource) {
+    using Array = std::remove_pointer_t<decltype(typedSource)>;
+    if (auto* typedTarget = dynamic_cast<Array*>(target))
+    {
+      body(vtk::DataArrayTupleRange(typedSource), vtk::DataArrayTupleRange(typedTarget));
+    }
+    else
+    {
+      body(vtk::DataArrayTupleRange(source), vtk::DataArrayTupleRange(target));
+    }
+  };
+  if (!vtkArrayDispatch::Dispatch::Execute(source, worker))
+  {
+    body(vtk::DataArrayTupleRange(source), vtk::DataArrayTupleRange(target));
   }
 }
 
@@ -439,21 +465,24 @@ void vtkPolyDataToOBuffer::InterpolateAttributes(vtkPolyData* input,
     out->SetNumberOfComponents(nc);
     out->SetNumberOfTuples(m);
     const bool integral = in->GetDataType() != VTK_FLOAT && in->GetDataType() != VTK_DOUBLE;
-    vtkSMPTools::For(0, m, [&](vtkIdType begin, vtkIdType end) {
-      for (vtkIdType s = begin; s < end; ++s)
-      {
-        const obuffer::MeshSample& sample = samples[static_cast<size_t>(s)];
-        const std::int64_t* tri = triangles + 3 * sample.Triangle;
-        for (int c = 0; c < nc; ++c)
+    WithTypedRanges(in, out, [&](const auto& source, auto target) {
+      using Value = typename decltype(target)::ComponentType;
+      vtkSMPTools::For(0, m, [&](vtkIdType begin, vtkIdType end) {
+        for (vtkIdType s = begin; s < end; ++s)
         {
-          double v = 0.0;
-          for (int k = 0; k < 3; ++k)
+          const obuffer::MeshSample& sample = samples[static_cast<size_t>(s)];
+          const std::int64_t* tri = triangles + 3 * sample.Triangle;
+          const auto a = source[tri[0]], b = source[tri[1]], c = source[tri[2]];
+          auto value = target[s];
+          for (int k = 0; k < nc; ++k)
           {
-            v += sample.Weights[k] * in->GetComponent(tri[k], c);
+            const double v = static_cast<double>(sample.Weights[0]) * static_cast<double>(a[k]) +
+              static_cast<double>(sample.Weights[1]) * static_cast<double>(b[k]) +
+              static_cast<double>(sample.Weights[2]) * static_cast<double>(c[k]);
+            value[k] = static_cast<Value>(integral ? std::round(v) : v);
           }
-          out->SetComponent(s, c, integral ? std::round(v) : v);
         }
-      }
+      });
     });
     sampleData->AddArray(out);
     for (int t = 0; t < vtkDataSetAttributes::NUM_ATTRIBUTES; ++t)
@@ -478,12 +507,14 @@ void vtkPolyDataToOBuffer::InterpolateAttributes(vtkPolyData* input,
     out->SetName(in->GetName());
     out->SetNumberOfComponents(in->GetNumberOfComponents());
     out->SetNumberOfTuples(m);
-    vtkSMPTools::For(0, m, [&](vtkIdType begin, vtkIdType end) {
-      for (vtkIdType s = begin; s < end; ++s)
-      {
-        out->SetTuple(
-          s, sourceCell[static_cast<size_t>(samples[static_cast<size_t>(s)].Triangle)], in);
-      }
+    WithTypedRanges(in, out, [&](const auto& source, auto target) {
+      vtkSMPTools::For(0, m, [&](vtkIdType begin, vtkIdType end) {
+        for (vtkIdType s = begin; s < end; ++s)
+        {
+          const std::int64_t triangle = samples[static_cast<size_t>(s)].Triangle;
+          target[s] = source[sourceCell[static_cast<size_t>(triangle)]];
+        }
+      });
     });
     sampleData->AddArray(out);
   }

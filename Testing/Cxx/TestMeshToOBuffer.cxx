@@ -26,6 +26,7 @@
 #include "vtkTransform.h"
 #include "vtkTransformPolyDataFilter.h"
 #include "vtkTriangle.h"
+#include "vtkUnsignedCharArray.h"
 #include "vtkTriangleFilter.h"
 
 #include <gtest/gtest.h>
@@ -704,6 +705,10 @@ TEST(MeshToOBuffer, PointAndCellArraysComeFromTheSamplesTriangle)
   points->SetDataTypeToDouble();
   vtkNew<vtkDoubleArray> f;
   f->SetName("f");
+  // An integral array with components: interpolated, then rounded, in its own type.
+  vtkNew<vtkUnsignedCharArray> colour;
+  colour->SetName("colour");
+  colour->SetNumberOfComponents(3);
   for (vtkIdType i = 0; i < np; ++i)
   {
     const vtkIdType old = pointOf[static_cast<size_t>(i)];
@@ -712,6 +717,10 @@ TEST(MeshToOBuffer, PointAndCellArraysComeFromTheSamplesTriangle)
     ordered->GetPoint(old, x);
     points->InsertNextPoint(x);
     f->InsertNextValue(x[0] + 2 * x[1] + 3 * x[2]);
+    for (int a = 0; a < 3; ++a)
+    {
+      colour->InsertNextValue(static_cast<unsigned char>(std::lround(100.0 + 100.0 * x[a])));
+    }
   }
   vtkNew<vtkCellArray> polys;
   vtkNew<vtkIdTypeArray> cellId;
@@ -731,9 +740,14 @@ TEST(MeshToOBuffer, PointAndCellArraysComeFromTheSamplesTriangle)
   mesh->SetPoints(points);
   mesh->SetPolys(polys);
   mesh->GetPointData()->AddArray(f);
+  mesh->GetPointData()->AddArray(colour);
   mesh->GetCellData()->AddArray(cellId);
 
   auto ob = Convert(mesh, vtkPolyDataToOBuffer::UNIFORM, 64, 8);
+  auto* sampleColour =
+    vtkUnsignedCharArray::SafeDownCast(ob->GetPointData()->GetArray("colour"));
+  ASSERT_NE(sampleColour, nullptr) << "the colours keep their type";
+  ASSERT_EQ(sampleColour->GetNumberOfComponents(), 3);
   ASSERT_GT(ob->GetNumberOfSamples(), 1000);
   vtkDataArray* sampleF = ob->GetPointData()->GetArray("f");
   vtkDataArray* sampleCell = ob->GetPointData()->GetArray("cellId");
@@ -770,6 +784,14 @@ TEST(MeshToOBuffer, PointAndCellArraysComeFromTheSamplesTriangle)
     const double error = std::fabs(sampleF->GetComponent(s, 0) - expected);
     worstF = std::max(worstF, error);
     ASSERT_LE(error, gradient * bound + 1e-12) << "sample " << s;
+    // The colour, linear in the position but rounded at the vertices and at the sample: within
+    // one unit of the line at the sample (plus the quantization's move).
+    for (int a = 0; a < 3; ++a)
+    {
+      const double line = 100.0 + 100.0 * x[a];
+      ASSERT_LE(std::fabs(sampleColour->GetValue(3 * s + a) - line), 1.0 + 100.0 * bound)
+        << "sample " << s << ", component " << a;
+    }
   }
   // The bounds are not vacuous: the quantization moves samples by a fair part of them.
   EXPECT_GT(worstDistance, 0.1 * bound);
