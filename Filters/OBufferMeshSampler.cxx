@@ -486,12 +486,12 @@ public:
     }
     for (int a = 0; a < 3; ++a)
     {
-      sample.GridPoint[a] = ijk[a];
-      sample.Offset[a] = offset[a];
+      sample.GridPoint[a] = static_cast<std::int32_t>(ijk[a]);
+      sample.Offset[a] = static_cast<float>(offset[a]);
       sample.Normal[a] = static_cast<float>(normal[a]);
       sample.Weights[a] = static_cast<float>(bary[a]);
     }
-    sample.Triangle = triangle;
+    sample.Triangle = static_cast<std::uint32_t>(triangle);
     sample.Level = static_cast<std::uint8_t>(level);
     // Deviation of the patch from the sample's tangent plane: what one flat splat misses
     // (what the refining modes bound; uniform mode does not need it).
@@ -821,6 +821,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   {
     return "more than 2^32 - 1 triangles (split the mesh)"; // a cell part keeps 32 bits of it
   }
+  static_assert(MaximumDimension <= std::numeric_limits<std::int32_t>::max(),
+    "a sample keeps 32 bits of each grid coordinate (Validate bounds them)");
   auto report = [&](double value) {
     if (progress)
     {
@@ -1236,7 +1238,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
           tableBrick = brick;
         }
         MeshSample& sample = samples[static_cast<size_t>(i)];
-        const std::int64_t* ijk = sample.GridPoint;
+        const std::int64_t ijk[3] = { sample.GridPoint[0], sample.GridPoint[1],
+          sample.GridPoint[2] };
         neighbours.clear();
         // A disk of radius PoissonStart around the sample reaches a neighbour cell only on the
         // side of each axis its offset points to, and only if the gaps on the axes the
@@ -1297,7 +1300,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       for (std::int64_t i = begin; i < end; ++i)
       {
         MeshSample& sample = samples[static_cast<size_t>(i)];
-        sample.Triangle = originalTriangle[static_cast<size_t>(sample.Triangle)];
+        sample.Triangle =
+          static_cast<std::uint32_t>(originalTriangle[static_cast<size_t>(sample.Triangle)]);
       }
     });
   if (statistics)

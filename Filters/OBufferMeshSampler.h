@@ -74,15 +74,19 @@ struct MeshSamplerOptions
   int MaximumLevel = 3;       ///< subdivision depth limit, for modes 1 and 2
 };
 
+/// 60 bytes: the passes over the samples (and the filter's over its output) read and write
+/// each several times. Offsets are quantized levels, exact in float up to 16 bits per axis, and
+/// the float offsets of 0 bits per axis are what the O-buffer stores; grids have at most 2^30
+/// points per axis (Grid::Validate) and meshes fewer than 2^32 triangles (SampleMesh checks).
 struct MeshSample
 {
-  std::int64_t GridPoint[3];
-  double Offset[3];   ///< grid units from the grid point, in [-1/2, 1/2], quantized
-  float Normal[3];    ///< unit, oriented like the mesh's triangles
-  std::int64_t Triangle; ///< the triangle the sample lies on, for attribute interpolation
-  float Weights[3];   ///< barycentric coordinates in that triangle
-  std::uint8_t Level; ///< 0 for a base cell, L for a subcell of size 2^-L
-  float Error;        ///< patch-to-tangent-plane deviation, grid units
+  std::int32_t GridPoint[3];
+  float Offset[3];       ///< grid units from the grid point, in [-1/2, 1/2], quantized
+  float Normal[3];       ///< unit, oriented like the mesh's triangles
+  float Weights[3];      ///< barycentric coordinates in that triangle
+  std::uint32_t Triangle; ///< the triangle the sample lies on, for attribute interpolation
+  float Error;           ///< patch-to-tangent-plane deviation, grid units
+  std::uint8_t Level;    ///< 0 for a base cell, L for a subcell of size 2^-L
 };
 
 /// The samples of a mesh (one per marked cell or subcell: large, filled by the threads).

@@ -418,7 +418,9 @@ bool vtkPolyDataToOBuffer::ConvertSurface(
     for (vtkIdType i = begin; i < end; ++i)
     {
       const obuffer::MeshSample& s = samples[static_cast<size_t>(i)];
-      builder->SetSample(i, s.GridPoint, s.Offset, builder->GetMaximumLevel() > 0 ? s.Level : 0);
+      const std::int64_t ijk[3] = { s.GridPoint[0], s.GridPoint[1], s.GridPoint[2] };
+      const double offset[3] = { s.Offset[0], s.Offset[1], s.Offset[2] };
+      builder->SetSample(i, ijk, offset, builder->GetMaximumLevel() > 0 ? s.Level : 0);
       normals->SetTypedTuple(i, s.Normal);
       if (errors)
       {
