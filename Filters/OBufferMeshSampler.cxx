@@ -900,8 +900,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   mesh.Area.resize(static_cast<size_t>(nt));
   // Each triangle takes three dependent reads at random places: its point ids, their new ids,
   // the new points. Each is asked for ahead, 24, 16 and 8 triangles before its use, so that
-  // the misses overlap: this loop takes 19.0 ms instead of 24.3 for M1 at 512^3 (medians,
-  // timed in turns in one process), about 1 % of the conversion.
+  // the misses overlap: this takes 19.0 ms instead of 24.3 for M1 at 512^3 (medians, timed in
+  // turns in one process), about 1 % of the conversion.
   auto cornerIds = [&](std::int64_t t) { return input.Triangles + 3 * triangleOrder[t].Id; };
   auto prefetchAhead = [&](std::int64_t t, std::int64_t end) {
     if (t + 24 < end)
@@ -925,33 +925,30 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       }
     }
   };
-  vtkSMPTools::For(0, nt, [&](std::int64_t begin, std::int64_t end) {
-    for (std::int64_t t = begin; t < end; ++t)
+  // Triangle t in the new order: its new point ids, plane and area.
+  auto gatherTriangle = [&](std::int64_t t, std::int64_t end) {
+    prefetchAhead(t, end);
+    const std::int64_t old = triangleOrder[t].Id;
+    originalTriangle[static_cast<size_t>(t)] = old;
+    for (int k = 0; k < 3; ++k)
     {
-      prefetchAhead(t, end);
-      const std::int64_t old = triangleOrder[t].Id;
-      originalTriangle[static_cast<size_t>(t)] = old;
-      for (int k = 0; k < 3; ++k)
-      {
-        triangles[static_cast<size_t>(3 * t + k)] =
-          newPoint[static_cast<size_t>(input.Triangles[3 * old + k])];
-      }
-      const Vec3 a = mesh.Corner(t, 0), b = mesh.Corner(t, 1), c = mesh.Corner(t, 2);
-      const Vec3 cr = Cross(b - a, c - a);
-      const double len = Norm(cr);
-      const Vec3 n = len > 0 ? cr * (1.0 / len) : Vec3::Zero();
-      mesh.Planes[static_cast<size_t>(t)] = { n, Dot(n, a) };
-      mesh.Area[static_cast<size_t>(t)] = 0.5 * len;
+      triangles[static_cast<size_t>(3 * t + k)] =
+        newPoint[static_cast<size_t>(input.Triangles[3 * old + k])];
     }
-  });
-  order.reset();
-  spare.reset();
-  BulkVector<std::int64_t>().swap(newPoint);
+    const Vec3 a = mesh.Corner(t, 0), b = mesh.Corner(t, 1), c = mesh.Corner(t, 2);
+    const Vec3 cr = Cross(b - a, c - a);
+    const double len = Norm(cr);
+    const Vec3 n = len > 0 ? cr * (1.0 / len) : Vec3::Zero();
+    mesh.Planes[static_cast<size_t>(t)] = { n, Dot(n, a) };
+    mesh.Area[static_cast<size_t>(t)] = 0.5 * len;
+  };
   report(0.1);
 
   // 1. Mark cells: (cell, triangle) incidences, in fixed chunks of triangles (so the order
   // does not depend on the threads), gathered, then sorted by cell with a stable radix sort
-  // (triangles stay in increasing order within a cell).
+  // (triangles stay in increasing order within a cell). Each triangle is gathered right before
+  // it is cut, so that the cut finds its ids and plane in the cache (as a pass of its own over
+  // all triangles, the gather left them to be read back from memory).
   // 16384 triangles reserve 4 MiB of incidences (about 10 a triangle; a chunk that makes more
   // grows): a huge-page bulk block, reused from run to run.
   constexpr std::int64_t TriangleChunk = 16384;
@@ -972,6 +969,7 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       const std::int64_t end = std::min(nt, (c + 1) * TriangleChunk);
       for (std::int64_t t = c * TriangleChunk; t < end; ++t)
       {
+        gatherTriangle(t, end);
         if (mesh.Area[static_cast<size_t>(t)] > 0.0)
         {
           cutter.Cut(t);
@@ -979,6 +977,9 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       }
     }
   });
+  order.reset();
+  spare.reset();
+  BulkVector<std::int64_t>().swap(newPoint);
   std::vector<std::int64_t> chunkStart(static_cast<size_t>(chunks + 1), 0);
   for (std::int64_t c = 0; c < chunks; ++c)
   {
