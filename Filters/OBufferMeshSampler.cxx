@@ -134,11 +134,17 @@ public:
     std::vector<Candidate> Candidates; // the Poisson pass's
   };
 
-  /// The pieces of a base cell, from its incidences (polygons not clipped yet).
-  static void CellPieces(const std::int64_t ijk[3], const Incidence* begin,
+  /// The pieces of a base cell, from its incidences (polygons not clipped yet): the first
+  /// `end - begin` of `pieces`, which only grows (resizing it from cell to cell value-initialized
+  /// each piece it gained, 352 bytes with its polygon: M1 at 512^3 1.0 % faster).
+  static size_t CellPieces(const std::int64_t ijk[3], const Incidence* begin,
     const Incidence* end, std::vector<Piece>& pieces)
   {
-    pieces.resize(static_cast<size_t>(end - begin));
+    const size_t count = static_cast<size_t>(end - begin);
+    if (pieces.size() < count)
+    {
+      pieces.resize(count);
+    }
     for (const Incidence* it = begin; it != end; ++it)
     {
       Piece& piece = pieces[static_cast<size_t>(it - begin)];
@@ -151,6 +157,7 @@ public:
       }
       piece.Clipped = false;
     }
+    return count;
   }
 
   /// The polygon of a piece of the patch in `box`.
@@ -171,8 +178,7 @@ public:
   {
     const Box box = CellBox(this->G, ijk);
     std::vector<Piece>& pieces = scratch.Pieces;
-    CellPieces(ijk, begin, end, pieces);
-    const size_t count = pieces.size();
+    const size_t count = CellPieces(ijk, begin, end, pieces);
     ++out.Stats.MarkedCells;
 
     // Sheets: the orientation of the largest piece, and everything facing away from it.
@@ -580,12 +586,13 @@ public:
     }
     // The patch (its sheet) and its candidates, only for the cells that need them.
     const Box box = CellBox(this->G, ijk);
-    CellPieces(ijk, begin, end, scratch.Pieces);
+    const size_t count = CellPieces(ijk, begin, end, scratch.Pieces);
     std::vector<const Piece*>& sheet = scratch.Sheet[0];
     sheet.clear();
     const Vec3& facing = this->M.Planes[sample.Triangle].Normal;
-    for (const Piece& p : scratch.Pieces)
+    for (size_t i = 0; i < count; ++i)
     {
+      const Piece& p = scratch.Pieces[i];
       if (Dot(this->M.Planes[p.Triangle].Normal, facing) >= SheetCosine)
       {
         sheet.push_back(&p);
