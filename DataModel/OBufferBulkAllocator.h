@@ -237,14 +237,40 @@ inline void* AllocateBulk(std::size_t bytes)
   return p;
 }
 
+/**
+ * Back every page of a huge-page block about to be kept, so that whoever takes it next
+ * touches no fresh page. Its last owner may have touched only a part (a reserve()d buffer: the
+ * mesh sampler's incidence chunks fill about 1.7 MB of their 6), and a later request of
+ * another size that takes it then faulted in the rest: a few huge pages a conversion, each
+ * zeroed by the kernel, and much slower right after another program freed a lot of memory
+ * (M1 at 512^3 took 0.57-0.59 s instead of 0.46 after vtkQuadricClustering freed its 12 GB).
+ * Pages already there cost a walk of the block's page tables; the pages of a block that was
+ * used whole are all there. A no-op where the kernel (before Linux 5.14) does not know the
+ * advice.
+ */
+inline void PopulateBulkBlock(void* p, std::size_t bytes) noexcept
+{
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+  madvise(p, bytes, MADV_POPULATE_WRITE);
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
+
 /// Release a block of `bytes` from AllocateBulk: from CachedBytes on, it is kept for reuse if
-/// there is room.
+/// there is room (a huge-page block with all its pages, PopulateBulkBlock).
 inline void ReleaseBulk(void* p, std::size_t bytes) noexcept
 {
   if (p && bytes >= CachedBytes)
   {
-    if (BulkBlockCache::Instance().Keep(p, BulkBlockBytes(bytes), bytes >= BulkBytes))
+    const bool huge = bytes >= BulkBytes;
+    if (BulkBlockCache::Instance().Keep(p, BulkBlockBytes(bytes), huge))
     {
+      if (huge)
+      {
+        PopulateBulkBlock(p, BulkBlockBytes(bytes));
+      }
       return;
     }
   }
