@@ -242,8 +242,10 @@ inline void* AllocateBulk(std::size_t bytes)
  * touches no fresh page. Its last owner may have touched only a part (a reserve()d buffer: the
  * mesh sampler's incidence chunks fill about 1.7 MB of their 6), and a later request of
  * another size that takes it then faulted in the rest: a few huge pages a conversion, each
- * zeroed by the kernel, and much slower right after another program freed a lot of memory
- * (M1 at 512^3 took 0.57-0.59 s instead of 0.46 after vtkQuadricClustering freed its 12 GB).
+ * zeroed by the kernel, and slow to get after other code gave a lot of memory back (M1 at
+ * 512^3 took 0.49-0.50 s between the peers of its benchmark and 0.57-0.59 s right after
+ * vtkQuadricClustering freed its 12 GB, against 0.46 s alone; with every kept block backed,
+ * 0.48 and 0.51 s).
  * Pages already there cost a walk of the block's page tables; the pages of a block that was
  * used whole are all there. A no-op where the kernel (before Linux 5.14) does not know the
  * advice.
