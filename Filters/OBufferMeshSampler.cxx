@@ -99,12 +99,20 @@ struct Piece
   mutable bool Clipped;
 };
 
-/// What a block of cells produces: its samples in cell order, and which of them are flat
-/// patches whose position the Poisson pass decides.
+/// A cell whose first sample (a flat patch) waits for the Poisson pass to decide its position.
+struct WaitingCell
+{
+  std::int64_t Sample;
+  std::int64_t Cell;
+};
+
+/// What a block of cells produces: its samples in cell order, which of them are flat patches
+/// whose position the Poisson pass decides, and (when gathered) its waiting cells.
 struct BlockOutput
 {
   BulkVector<MeshSample> Samples;
   std::vector<std::int64_t> Deferred; // indices into Samples
+  std::vector<WaitingCell> Waiting;
   MeshSamplerStatistics Stats;
 };
 
@@ -1126,7 +1134,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   });
   report(0.8);
 
-  // Gather the blocks; cellFirst becomes global, and deferred samples are flagged.
+  // Gather the blocks; cellFirst becomes global, deferred samples are flagged, and the cells
+  // whose first sample is deferred are listed for the Poisson pass.
   std::vector<std::int64_t> blockStart(static_cast<size_t>(blocks + 1), 0);
   MeshSamplerStatistics stats;
   for (std::int64_t b = 0; b < blocks; ++b)
@@ -1144,8 +1153,6 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
   samples.resize(static_cast<size_t>(blockStart.back()));
   BulkVector<char> isDeferred;
   AssignInParallel(isDeferred, samples.size(), char(0));
-  BulkVector<std::int64_t> deferredCell; // cell of each deferred sample, by sample index
-  AssignInParallel(deferredCell, samples.size(), std::int64_t(-1));
   vtkSMPTools::For(0, blocks, 1, [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b)
     {
@@ -1165,13 +1172,19 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
           first += base;
           if (isDeferred[static_cast<size_t>(first)])
           {
-            deferredCell[static_cast<size_t>(first)] = c;
+            out.Waiting.push_back({ first, c });
           }
         }
       }
       BlockOutput().Samples.swap(out.Samples);
     }
   });
+  std::vector<WaitingCell> waiting;
+  for (BlockOutput& out : blockOutput)
+  {
+    waiting.insert(waiting.end(), out.Waiting.begin(), out.Waiting.end());
+    std::vector<WaitingCell>().swap(out.Waiting);
+  }
 
   // Poisson pass: flat cells keep away from the samples the other cells placed. A neighbour in
   // the same brick is looked up in a table of the brick's samples (built when the pass enters
@@ -1188,8 +1201,8 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
     return (it != cellKeys.end() && *it == key) ? static_cast<std::int64_t>(it - cellKeys.begin())
                                                 : -1;
   };
-  // Parts of 8192 samples (a few bricks' worth): each part builds its tables afresh.
-  vtkSMPTools::For(0, static_cast<std::int64_t>(samples.size()), 8192,
+  // Parts of 2048 waiting cells (a few bricks' worth): each part builds its tables afresh.
+  vtkSMPTools::For(0, static_cast<std::int64_t>(waiting.size()), 2048,
     [&](std::int64_t begin, std::int64_t end) {
       std::vector<Vec3> neighbours;
       Sampler::Scratch scratch;
@@ -1198,37 +1211,28 @@ std::string SampleMesh(const MeshSamplerInput& input, const MeshSamplerOptions& 
       // The table's cells (a range of cellKeys), to clear just their entries on leaving it: a
       // surface fills a small part of its bricks, and clearing all 4096 entries cost more.
       auto tableFirst = cellKeys.begin(), tableEnd = cellKeys.begin();
-      // The part's deferred samples, listed first so that what the cells four and two ahead
-      // will read is asked for now: their incidences, then (those having arrived) their
-      // triangles' planes and corner ids. A cell whose centroid is too near a neighbour's
-      // sample reads them, at places the hardware prefetcher cannot guess; the pass takes 73 ms
-      // instead of 81 for M1 at 512^3 (timed in turns in one process).
-      std::vector<std::int64_t> deferred;
-      for (std::int64_t i = begin; i < end; ++i)
+      // What the cells four and two ahead will read is asked for now: their incidences, then
+      // (those having arrived) their triangles' planes and corner ids. A cell whose centroid
+      // is too near a neighbour's sample reads them, at places the hardware prefetcher cannot
+      // guess; the pass takes 73 ms instead of 81 for M1 at 512^3 (timed in turns in one
+      // process).
+      for (std::int64_t k = begin; k < end; ++k)
       {
-        if (deferredCell[static_cast<size_t>(i)] >= 0)
+        if (k + 4 < end)
         {
-          deferred.push_back(i);
-        }
-      }
-      auto cellAhead = [&](size_t k) { return deferredCell[static_cast<size_t>(deferred[k])]; };
-      for (size_t k = 0; k < deferred.size(); ++k)
-      {
-        if (k + 4 < deferred.size())
-        {
-          const std::int64_t ahead = cellAhead(k + 4);
+          const std::int64_t ahead = waiting[static_cast<size_t>(k + 4)].Cell;
           const Incidence* first = incidences.get() + cellStart[static_cast<size_t>(ahead)];
           const Incidence* last = incidences.get() + cellStart[static_cast<size_t>(ahead + 1)] - 1;
           Prefetch(first);
           Prefetch(reinterpret_cast<const char*>(first) + 64);
           Prefetch(last);
         }
-        if (k + 2 < deferred.size())
+        if (k + 2 < end)
         {
-          prefetchTriangles(cellAhead(k + 2));
+          prefetchTriangles(waiting[static_cast<size_t>(k + 2)].Cell);
         }
-        const std::int64_t i = deferred[k];
-        const std::int64_t c = deferredCell[static_cast<size_t>(i)];
+        const std::int64_t i = waiting[static_cast<size_t>(k)].Sample;
+        const std::int64_t c = waiting[static_cast<size_t>(k)].Cell;
         const std::uint64_t brick = cellKeys[static_cast<size_t>(c)] >> LocalIndexBits;
         if (brick != tableBrick)
         {
