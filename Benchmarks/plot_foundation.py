@@ -4,7 +4,8 @@
 
     plot_foundation.py OUT_DIR
 
-reads OUT_DIR/point_conversion_*.json and OUT_DIR/position_storage.json (whichever exist) and
+reads OUT_DIR/point_conversion_*.json, OUT_DIR/position_storage.json and
+OUT_DIR/position_entropy_bound.md (whichever exist) and
 writes next to them:
   point_conversion_<heap>.png  time vs number of points per method, and the speed ratios
                                (locator time / our time; >= 1 meets the target)
@@ -206,6 +207,10 @@ def main():
         summary += ["### %s" % os.path.basename(path), "", conversion_table(path), ""]
     if os.path.exists(storage):
         summary += ["### position_storage.json", "", storage_table(storage), ""]
+    bound = os.path.join(out_dir, "position_entropy_bound.md")
+    if os.path.exists(bound):
+        summary += ["### position_entropy_bound.json (the least any lossless file can take)", "",
+                    open(bound).read()]
     with open(os.path.join(out_dir, "summary.md"), "w") as f:
         f.write("\n".join(summary))
     written.append(os.path.join(out_dir, "summary.md"))

@@ -8,6 +8,7 @@
 #   out/benchmarks/point_conversion_cold.json  .png   glibc's default heap (fresh pages each run)
 #   out/benchmarks/point_conversion_warm.json  .png   a heap that keeps freed pages
 #   out/benchmarks/position_storage.json       .png
+#   out/benchmarks/position_entropy_bound.json .md   the least any lossless file can take
 #   out/benchmarks/conversion_identity_t1.json, _t2.json  fingerprints on 1 and 2 threads
 # Environment: BUILD (default build-bench), SIZES (default 1000000,2000000,5000000,10000000),
 # RUNS (default 5), HEAPS (default "cold warm"). The full run takes about half an hour on the
@@ -64,5 +65,7 @@ if [ "$storage" = yes ]; then
   run "$out/position_storage.json" "$build/bin/BenchmarkPositionStorage" --sizes "$sizes" \
     --tmp "$out/tmp"
   rmdir "$out/tmp" 2>/dev/null || true
+  # The least bytes any lossless file of the mesh-sampled sets can take, beside the target.
+  /usr/bin/python3 "$root/Benchmarks/position_entropy_bound.py" "$out" --data "$root/Testing/Data"
 fi
 /usr/bin/python3 "$root/Benchmarks/plot_foundation.py" "$out"
