@@ -4,10 +4,12 @@
 of BenchmarkPositionStorage can take, at 8 and 16 bits per axis, set beside the issue's target
 (half of OpenVDB's file).
 
-    position_entropy_bound.py [OUT_DIR] [--data DIR]
+    position_entropy_bound.py [OUT_DIR] [--data DIR] [--check]
 
 reads OUT_DIR/position_storage.json (default out/benchmarks) for the sets, the resolutions and
-OpenVDB's bytes per sample, and writes OUT_DIR/position_entropy_bound.json and .md.
+OpenVDB's bytes per sample, and writes OUT_DIR/position_entropy_bound.json and .md. --check
+first tests the bound on lattices coarse enough for the entropy to be counted from the draws
+(it must not be above it; on the bunny it is 0.4 bits below).
 
 The sets "mesh_<n>" are n points drawn independently, uniformly by area, on the bunny mesh
 (BenchmarkCommon.h), stored as float32. A file at b bits per axis must give back each point's
@@ -49,8 +51,52 @@ def mesh_triangles(path):
     return points[cells]  # (triangles, 3 corners, xyz)
 
 
+def draw(tri, twice, count, seed):
+    """count points uniform by area on the triangles, as float32, and each one's triangle."""
+    rng = np.random.default_rng(seed)
+    pick = np.searchsorted(np.cumsum(twice), rng.random(count) * twice.sum(), side="right")
+    pick = np.minimum(pick, len(tri) - 1)
+    s = np.sqrt(rng.random(count))[:, None]
+    r = rng.random(count)[:, None]
+    t = tri[pick]
+    return ((1 - s) * t[:, 0] + s * (1 - r) * t[:, 1] + s * r * t[:, 2]).astype(np.float32), pick
+
+
+def entropy_bound(x, normal, area, q):
+    """Per-point lower bound (bits) on H(Q) for points x on planes of unit normals |normal|."""
+    u = np.spacing(np.abs(x)).astype(np.float64)  # the rounding interval is at most this wide
+    side = np.where(u >= q, u, q + u)
+    with np.errstate(divide="ignore"):
+        held = np.minimum.reduce([side[:, 0] * side[:, 1] / normal[:, 2],
+                                  side[:, 1] * side[:, 2] / normal[:, 0],
+                                  side[:, 0] * side[:, 2] / normal[:, 1]])
+    return np.log2(area / held)
+
+
+def check(tri, twice, normal, area, lo, longest):
+    """The bound against the entropy counted from 8 M draws, on lattices of 50-200 k cells."""
+    count = 8_000_000
+    x, pick = draw(tri, twice, count, 1)
+    for res, bits in ((32, 2), (64, 2)):
+        q = longest / res / 2.0**bits
+        k = np.floor((x.astype(np.float64) - lo) / q).astype(np.int64)
+        _, counts = np.unique((k[:, 0] * 1000003 + k[:, 1]) * 1000003 + k[:, 2],
+                              return_counts=True)
+        p = counts / count
+        # Miller-Madow: the counted entropy's bias for a finite number of draws
+        counted = float(-(p * np.log2(p)).sum()) + (len(counts) - 1) / (2 * count * math.log(2))
+        bound = float(entropy_bound(x, normal[pick], area, q).mean())
+        print("check: %d^3, %d bits: counted entropy %.3f bits, bound %.3f bits" %
+              (res, bits, counted, bound), file=sys.stderr)
+        if bound > counted:
+            sys.exit("the bound is above the entropy: it is wrong")
+
+
 def main():
     args = [a for a in sys.argv[1:]]
+    checking = "--check" in args
+    if checking:
+        args.remove("--check")
     data = "Testing/Data"
     if "--data" in args:
         k = args.index("--data")
@@ -68,17 +114,12 @@ def main():
     normal = np.abs(cross / twice[:, None])
     lo, hi = tri.reshape(-1, 3).min(axis=0), tri.reshape(-1, 3).max(axis=0)
     longest = float((hi - lo).max())
+    if checking:
+        check(tri, twice, normal, area, lo, longest)
 
     # Draws by area, as BenchmarkCommon.h's SampleMesh does (another generator: the bound is a
     # property of the distribution, not of one draw).
-    rng = np.random.default_rng(20030519)
-    pick = np.searchsorted(np.cumsum(twice), rng.random(SAMPLES) * twice.sum(), side="right")
-    pick = np.minimum(pick, len(tri) - 1)
-    s = np.sqrt(rng.random(SAMPLES))[:, None]
-    r = rng.random(SAMPLES)[:, None]
-    t = tri[pick]
-    x = ((1 - s) * t[:, 0] + s * (1 - r) * t[:, 1] + s * r * t[:, 2]).astype(np.float32)
-    u = np.spacing(np.abs(x)).astype(np.float64)  # the rounding interval is at most this wide
+    x, pick = draw(tri, twice, SAMPLES, 20030519)
     n = normal[pick]
 
     rows = []
@@ -96,13 +137,7 @@ def main():
             for bits in (8, 16):
                 if bits not in vdb:
                     continue
-                q = h / 2.0**bits
-                side = np.where(u >= q, u, q + u)
-                with np.errstate(divide="ignore"):
-                    held = np.minimum.reduce([side[:, 0] * side[:, 1] / n[:, 2],
-                                              side[:, 1] * side[:, 2] / n[:, 0],
-                                              side[:, 0] * side[:, 2] / n[:, 1]])
-                bits_point = np.log2(area / held)
+                bits_point = entropy_bound(x, n, area, h / 2.0**bits)
                 entropy = float(bits_point.mean())
                 error = float(bits_point.std() / math.sqrt(SAMPLES))
                 bound = (entropy - forget) / 8.0

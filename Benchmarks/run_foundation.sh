@@ -66,6 +66,7 @@ if [ "$storage" = yes ]; then
     --tmp "$out/tmp"
   rmdir "$out/tmp" 2>/dev/null || true
   # The least bytes any lossless file of the mesh-sampled sets can take, beside the target.
-  /usr/bin/python3 "$root/Benchmarks/position_entropy_bound.py" "$out" --data "$root/Testing/Data"
+  /usr/bin/python3 "$root/Benchmarks/position_entropy_bound.py" "$out" --data "$root/Testing/Data" \
+    --check
 fi
 /usr/bin/python3 "$root/Benchmarks/plot_foundation.py" "$out"
