@@ -24,6 +24,7 @@ quantized position Q(x) exactly (the offset lattice has step q = h / 2^b, h the 
 So no coder, however clever, can store the set in fewer bytes on average. A row whose bound
 is above the target cannot meet it. Written by hand: this is arithmetic, not a library task.
 """
+import argparse
 import json
 import math
 import os
@@ -93,16 +94,12 @@ def check(tri, twice, normal, area, lo, longest):
 
 
 def main():
-    args = [a for a in sys.argv[1:]]
-    checking = "--check" in args
-    if checking:
-        args.remove("--check")
-    data = "Testing/Data"
-    if "--data" in args:
-        k = args.index("--data")
-        data = args[k + 1]
-        del args[k : k + 2]
-    out = args[0] if args else "out/benchmarks"
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("out", nargs="?", default="out/benchmarks")
+    parser.add_argument("--data", default="Testing/Data")
+    parser.add_argument("--check", action="store_true")
+    args = parser.parse_args()
+    out, data = args.out, args.data
     storage = json.load(open(os.path.join(out, "position_storage.json")))
 
     tri = mesh_triangles(os.path.join(data, "meshes", "stanford-bunny.obj"))
@@ -114,7 +111,7 @@ def main():
     normal = np.abs(cross / twice[:, None])
     lo, hi = tri.reshape(-1, 3).min(axis=0), tri.reshape(-1, 3).max(axis=0)
     longest = float((hi - lo).max())
-    if checking:
+    if args.check:
         check(tri, twice, normal, area, lo, longest)
 
     # Draws by area, as BenchmarkCommon.h's SampleMesh does (another generator: the bound is a

@@ -22,7 +22,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <type_traits>
 
 vtkStandardNewMacro(vtkPolyDataToOBuffer);
 
@@ -46,26 +45,18 @@ void ForPointChunks(vtkPoints* points, const Body& body)
   }
 }
 
-/// Runs body(source, target) with the tuple ranges of two arrays of one class (`target` made
-/// by source->NewInstance()): of their own value type for the arrays vtkArrayDispatch knows,
+/// Runs body(source, target) with the tuple ranges of two arrays of one value type (`target`
+/// made by source->NewInstance()): of their own type for the arrays vtkArrayDispatch knows,
 /// so that the samples' attributes are read and written without two virtual calls per value
 /// (copying M1's cell array to 0.9 M samples took 9 ms that way); through vtkDataArray for
 /// others.
 template <typename Body>
 void WithTypedRanges(vtkDataArray* source, vtkDataArray* target, const Body& body)
 {
-  auto worker = [&](auto* typedSource) {
-    using Array = std::remove_pointer_t<decltype(typedSource)>;
-    if (auto* typedTarget = dynamic_cast<Array*>(target))
-    {
-      body(vtk::DataArrayTupleRange(typedSource), vtk::DataArrayTupleRange(typedTarget));
-    }
-    else
-    {
-      body(vtk::DataArrayTupleRange(source), vtk::DataArrayTupleRange(target));
-    }
+  auto worker = [&](auto* typedSource, auto* typedTarget) {
+    body(vtk::DataArrayTupleRange(typedSource), vtk::DataArrayTupleRange(typedTarget));
   };
-  if (!vtkArrayDispatch::Dispatch::Execute(source, worker))
+  if (!vtkArrayDispatch::Dispatch2SameValueType::Execute(source, target, worker))
   {
     body(vtk::DataArrayTupleRange(source), vtk::DataArrayTupleRange(target));
   }
