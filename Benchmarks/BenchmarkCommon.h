@@ -40,6 +40,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <limits>
 #include <fstream>
 #include <functional>
@@ -217,20 +218,46 @@ inline vtkSmartPointer<vtkPolyData> Prefix(vtkFloatArray* xyz, vtkIdType n)
   return MakePolyData(part);
 }
 
-/// Parse "1000000,2000000" into sizes.
-inline std::vector<vtkIdType> ParseSizes(const std::string& text)
+/// The items of a comma-separated list; "none" is no item.
+inline std::vector<std::string> SplitList(const std::string& text)
 {
-  std::vector<vtkIdType> sizes;
+  std::vector<std::string> items;
   std::istringstream in(text);
   std::string item;
   while (std::getline(in, item, ','))
   {
-    if (!item.empty())
+    if (!item.empty() && item != "none")
     {
-      sizes.push_back(static_cast<vtkIdType>(std::stod(item)));
+      items.push_back(item);
     }
   }
+  return items;
+}
+
+/// Parse "1000000,2000000" (or "1e6,2e6") into sizes.
+inline std::vector<vtkIdType> ParseSizes(const std::string& text)
+{
+  std::vector<vtkIdType> sizes;
+  for (const std::string& item : SplitList(text))
+  {
+    sizes.push_back(static_cast<vtkIdType>(std::stod(item)));
+  }
   return sizes;
+}
+
+inline std::vector<int> ParseInts(const std::string& text)
+{
+  std::vector<int> v;
+  for (const std::string& item : SplitList(text))
+  {
+    v.push_back(std::stoi(item));
+  }
+  return v;
+}
+
+inline bool Contains(const std::vector<int>& v, int x)
+{
+  return std::find(v.begin(), v.end(), x) != v.end();
 }
 
 /// All inputs of the foundation benchmarks: the scans, then the mesh samples of each size.
@@ -258,15 +285,29 @@ inline std::vector<PointSet> LoadInputs(const std::string& dataDir,
   return sets;
 }
 
+/// Seconds since an arbitrary start: wall clock (steady), and CPU time of the process.
+inline double WallSeconds()
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+    .count();
+}
+
+inline double CpuSeconds()
+{
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 /// Seconds of wall-clock time of one call.
 inline double TimeOnce(const std::function<void()>& f)
 {
-  const auto start = std::chrono::steady_clock::now();
+  const double start = WallSeconds();
   f();
-  const auto stop = std::chrono::steady_clock::now();
-  return std::chrono::duration<double>(stop - start).count();
+  return WallSeconds() - start;
 }
 
+/// Seconds of a series of runs; NaN (null in the JSON) for none.
 struct Timing
 {
   std::vector<double> Seconds;
@@ -275,12 +316,18 @@ struct Timing
     std::vector<double> s = this->Seconds;
     std::sort(s.begin(), s.end());
     const size_t m = s.size() / 2;
-    return s.empty() ? 0.0 : (s.size() % 2 ? s[m] : 0.5 * (s[m - 1] + s[m]));
+    return s.empty() ? std::numeric_limits<double>::quiet_NaN()
+                     : (s.size() % 2 ? s[m] : 0.5 * (s[m - 1] + s[m]));
   }
   double Min() const
   {
-    return this->Seconds.empty() ? 0.0
+    return this->Seconds.empty() ? std::numeric_limits<double>::quiet_NaN()
                                  : *std::min_element(this->Seconds.begin(), this->Seconds.end());
+  }
+  double Max() const
+  {
+    return this->Seconds.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                 : *std::max_element(this->Seconds.begin(), this->Seconds.end());
   }
 };
 
@@ -348,10 +395,15 @@ public:
   {
     return this->Value(key, static_cast<long long>(v));
   }
-  Json& Value(const std::string& key, const std::vector<double>& v)
+  Json& Value(const std::string& key, unsigned long long v)
+  {
+    return this->Value(key, static_cast<long long>(v));
+  }
+  template <typename T>
+  Json& Value(const std::string& key, const std::vector<T>& v)
   {
     this->BeginArray(key);
-    for (double x : v)
+    for (const T& x : v)
     {
       this->Value("", x);
     }
@@ -485,13 +537,45 @@ inline double FirstTouchSeconds(size_t megabytes)
   return s;
 }
 
-/// The 1-, 5- and 15-minute load averages (other jobs share the benchmark machine).
+/// The 1-, 5- and 15-minute load averages (other jobs share the benchmark machine); NaN where
+/// unknown.
 inline std::vector<double> LoadAverage()
 {
   std::ifstream in("/proc/loadavg");
-  std::vector<double> load(3, 0.0);
+  std::vector<double> load(3, std::numeric_limits<double>::quiet_NaN());
   in >> load[0] >> load[1] >> load[2];
   return load;
+}
+
+/// MemAvailable of /proc/meminfo, bytes (0 when unknown).
+inline double MemAvailableBytes()
+{
+  std::ifstream in("/proc/meminfo");
+  std::string key, unit;
+  double kib = 0.0;
+  while (in >> key >> kib >> unit)
+  {
+    if (key == "MemAvailable:")
+    {
+      return kib * 1024.0;
+    }
+  }
+  return 0.0;
+}
+
+/// The "model name" of /proc/cpuinfo.
+inline std::string CpuModel()
+{
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpu, line))
+  {
+    if (line.rfind("model name", 0) == 0)
+    {
+      return line.substr(line.find(':') + 2);
+    }
+  }
+  return "";
 }
 
 /// The commit and the modified tracked files of the source tree the programs were built from.
@@ -537,17 +621,7 @@ inline void WriteEnvironment(Json& json)
   json.Value("vtk_version", vtkVersion::GetVTKVersion());
   json.Value("smp_backend", vtkSMPTools::GetBackend() ? vtkSMPTools::GetBackend() : "");
   json.Value("smp_threads", vtkSMPTools::GetEstimatedNumberOfThreads());
-  std::ifstream cpu("/proc/cpuinfo");
-  std::string line, model;
-  while (std::getline(cpu, line))
-  {
-    if (line.rfind("model name", 0) == 0)
-    {
-      model = line.substr(line.find(':') + 2);
-      break;
-    }
-  }
-  json.Value("cpu", model);
+  json.Value("cpu", CpuModel());
   json.Value("load_average_at_start", LoadAverage());
   json.Value("heap_policy", HeapPolicy());
   // How expensive fresh memory is here (in the current heap policy, after the inputs exist).

@@ -62,6 +62,8 @@
  * --nonuniform-level L, --source-state TEXT (recorded as is: which sources were built),
  * --settle-seconds S (idle before each run, default 0: see SettleSeconds).
  */
+#include "BenchmarkCommon.h"
+
 #include "OBufferGrid.h"
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
@@ -117,167 +119,14 @@
 
 namespace
 {
-// ---------------------------------------------------------------------------------------------
-// JSON output, timing, options, machine facts.
-
-/// A small streaming JSON writer: nested objects and arrays, commas and escapes handled.
-class Json
-{
-public:
-  Json& BeginObject(const std::string& key = "") { return this->Open(key, '{'); }
-  Json& EndObject() { return this->Close('}'); }
-  Json& BeginArray(const std::string& key = "") { return this->Open(key, '['); }
-  Json& EndArray() { return this->Close(']'); }
-  Json& Value(const std::string& key, const std::string& v)
-  {
-    this->Key(key);
-    this->Out << Quote(v);
-    return *this;
-  }
-  Json& Value(const std::string& key, const char* v) { return this->Value(key, std::string(v)); }
-  Json& Value(const std::string& key, bool v)
-  {
-    this->Key(key);
-    this->Out << (v ? "true" : "false");
-    return *this;
-  }
-  Json& Value(const std::string& key, double v)
-  {
-    this->Key(key);
-    if (std::isfinite(v))
-    {
-      this->Out << std::setprecision(9) << v;
-    }
-    else
-    {
-      this->Out << "null";
-    }
-    return *this;
-  }
-  Json& Value(const std::string& key, long long v)
-  {
-    this->Key(key);
-    this->Out << v;
-    return *this;
-  }
-  Json& Value(const std::string& key, int v) { return this->Value(key, static_cast<long long>(v)); }
-  Json& Value(const std::string& key, long v)
-  {
-    return this->Value(key, static_cast<long long>(v));
-  }
-  Json& Value(const std::string& key, unsigned long v)
-  {
-    return this->Value(key, static_cast<long long>(v));
-  }
-  Json& Value(const std::string& key, unsigned long long v)
-  {
-    return this->Value(key, static_cast<long long>(v));
-  }
-  template <typename T>
-  Json& Values(const std::string& key, const std::vector<T>& v)
-  {
-    this->BeginArray(key);
-    for (const T& x : v)
-    {
-      this->Value("", x);
-    }
-    return this->EndArray();
-  }
-  std::string Str() const { return this->Out.str() + "\n"; }
-
-private:
-  static std::string Quote(const std::string& s)
-  {
-    std::string q = "\"";
-    for (char c : s)
-    {
-      if (c == '"' || c == '\\')
-      {
-        q += '\\';
-        q += c;
-      }
-      else if (c == '\n')
-      {
-        q += "\\n";
-      }
-      else if (static_cast<unsigned char>(c) < 0x20)
-      {
-        char buf[8];
-        std::snprintf(buf, sizeof(buf), "\\u%04x", static_cast<unsigned>(c));
-        q += buf;
-      }
-      else
-      {
-        q += c;
-      }
-    }
-    return q + "\"";
-  }
-  Json& Open(const std::string& key, char bracket)
-  {
-    this->Key(key);
-    this->Out << bracket;
-    this->First.push_back(true);
-    return *this;
-  }
-  Json& Close(char bracket)
-  {
-    this->First.pop_back();
-    this->Out << "\n" << std::string(2 * this->First.size(), ' ') << bracket;
-    return *this;
-  }
-  void Key(const std::string& key)
-  {
-    if (!this->First.empty())
-    {
-      this->Out << (this->First.back() ? "" : ",") << "\n"
-                << std::string(2 * this->First.size(), ' ');
-      this->First.back() = false;
-    }
-    if (!key.empty())
-    {
-      this->Out << Quote(key) << ": ";
-    }
-  }
-  std::ostringstream Out;
-  std::vector<bool> First;
-};
-
-double WallSeconds()
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-    .count();
-}
-
-double CpuSeconds()
-{
-  timespec t;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-struct Timing
-{
-  std::vector<double> Seconds;
-  double Median() const
-  {
-    std::vector<double> s = this->Seconds;
-    std::sort(s.begin(), s.end());
-    const size_t m = s.size() / 2;
-    return s.empty() ? std::numeric_limits<double>::quiet_NaN()
-                     : (s.size() % 2 ? s[m] : 0.5 * (s[m - 1] + s[m]));
-  }
-  double Min() const
-  {
-    return this->Seconds.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                 : *std::min_element(this->Seconds.begin(), this->Seconds.end());
-  }
-  double Max() const
-  {
-    return this->Seconds.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                 : *std::max_element(this->Seconds.begin(), this->Seconds.end());
-  }
-};
+using obench::Contains;
+using obench::CpuSeconds;
+using obench::Json;
+using obench::Option;
+using obench::ParseInts;
+using obench::SplitList;
+using obench::Timing;
+using obench::WallSeconds;
 
 void WriteTiming(Json& json, const std::string& key, const Timing& t)
 {
@@ -285,102 +134,8 @@ void WriteTiming(Json& json, const std::string& key, const Timing& t)
   json.Value("median_s", t.Median());
   json.Value("min_s", t.Min());
   json.Value("max_s", t.Max());
-  json.Values("runs_s", t.Seconds);
+  json.Value("runs_s", t.Seconds);
   json.EndObject();
-}
-
-std::string Option(int argc, char* argv[], const std::string& name, const std::string& fallback)
-{
-  for (int i = 1; i + 1 < argc; ++i)
-  {
-    if (name == argv[i])
-    {
-      return argv[i + 1];
-    }
-  }
-  return fallback;
-}
-
-std::vector<std::string> SplitList(const std::string& text)
-{
-  std::vector<std::string> items;
-  std::istringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ','))
-  {
-    if (!item.empty() && item != "none")
-    {
-      items.push_back(item);
-    }
-  }
-  return items;
-}
-
-std::vector<int> IntList(const std::string& text)
-{
-  std::vector<int> v;
-  for (const std::string& s : SplitList(text))
-  {
-    v.push_back(std::stoi(s));
-  }
-  return v;
-}
-
-bool Contains(const std::vector<int>& v, int x)
-{
-  return std::find(v.begin(), v.end(), x) != v.end();
-}
-
-/// The three load averages of /proc/loadavg.
-std::vector<double> LoadAverage()
-{
-  std::ifstream in("/proc/loadavg");
-  std::vector<double> v(3, std::numeric_limits<double>::quiet_NaN());
-  in >> v[0] >> v[1] >> v[2];
-  return v;
-}
-
-/// MemAvailable of /proc/meminfo, bytes (0 when unknown).
-double MemAvailableBytes()
-{
-  std::ifstream in("/proc/meminfo");
-  std::string key;
-  double kib = 0.0;
-  std::string unit;
-  while (in >> key >> kib >> unit)
-  {
-    if (key == "MemAvailable:")
-    {
-      return kib * 1024.0;
-    }
-  }
-  return 0.0;
-}
-
-/// Heap policy (the same for every method): "warm" keeps freed pages in the heap (mmap off, no
-/// trim), so that runs after the warm-up reuse mapped pages; "cold" is glibc's default, where
-/// large blocks are mmap()ed and returned on free, and every run pays first-touch page faults.
-void SetHeapPolicy(const std::string& policy)
-{
-  if (policy == "warm")
-  {
-    mallopt(M_MMAP_MAX, 0);
-    mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
-  }
-  else if (policy != "cold")
-  {
-    throw std::runtime_error("--heap must be warm or cold");
-  }
-}
-
-/// Seconds to write 64 MiB of freshly allocated memory once (first-touch page faults).
-double FirstTouch64MiBSeconds()
-{
-  const size_t bytes = size_t(64) << 20;
-  std::vector<unsigned char> probe;
-  const double t0 = WallSeconds();
-  probe.assign(bytes, 1);
-  return WallSeconds() - t0;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -678,7 +433,7 @@ void MeasureAndDescribe(Json& json, std::vector<Method>& methods, int runs)
     WriteTiming(json, "time", m.Wall);
     WriteTiming(json, "cpu_time", m.Cpu);
     WriteTiming(json, "system_time", m.System);
-    json.Values("minor_faults", m.MinorFaults);
+    json.Value("minor_faults", m.MinorFaults);
     if (m.Failure.empty())
     {
       m.Describe(json, m.Result);
@@ -740,7 +495,7 @@ Method MakeOurs(Mesh& mesh, int resolution, int bits, int mode, double maxError,
     }
     int dims[3];
     ob->GetDimensions(dims);
-    json.Values("grid_dimensions", std::vector<int>(dims, dims + 3));
+    json.Value("grid_dimensions", std::vector<int>(dims, dims + 3));
     json.Value("grid_spacing", ob->GetSpacing()[0]);
     summary.Samples = static_cast<long long>(ob->GetNumberOfSamples());
     json.Value("samples", summary.Samples);
@@ -756,7 +511,7 @@ Method MakeOurs(Mesh& mesh, int resolution, int bits, int mode, double maxError,
       const char* name = ob->GetPointData()->GetArrayName(i);
       arrays.push_back(name ? name : "");
     }
-    json.Values("arrays", arrays);
+    json.Value("arrays", arrays);
     if (vtkDataArray* splat = ob->GetPointData()->GetArray("SplatError"))
     {
       summary.SplatErrorMax = splat->GetRange(0)[1];
@@ -834,11 +589,11 @@ Method MakeQuadricClustering(
     vtkPolyData* out = (*filter)->GetOutput();
     long long d[3];
     QuadricClusteringDivisions(bounds.data(), origin.data(), divisionSpacing, d);
-    json.Values("divisions", std::vector<long long>(d, d + 3));
+    json.Value("divisions", std::vector<long long>(d, d + 3));
     json.Value("divisions_equal_our_grid",
       d[0] == ourGrid.Dimensions[0] && d[1] == ourGrid.Dimensions[1] &&
         d[2] == ourGrid.Dimensions[2]);
-    json.Values("division_origin", origin);
+    json.Value("division_origin", origin);
     json.Value("division_spacing", divisionSpacing);
     json.Value("division_spacing_minus_our_spacing", divisionSpacing - ourGrid.Spacing[0]);
     json.Value("auto_adjust_number_of_divisions",
@@ -975,12 +730,12 @@ int main(int argc, char* argv[])
     settings.DataDir = Option(argc, argv, "--data", OBUFFER_DATA_DIR);
     const auto meshNames = SplitList(Option(argc, argv, "--meshes", "M1,igea,fandisk"));
     const std::string resolutionText = Option(argc, argv, "--resolutions", "128,256,512,1024");
-    const auto resolutions = IntList(resolutionText);
-    const auto bitsList = IntList(Option(argc, argv, "--bits", "4,5,8"));
+    const auto resolutions = ParseInts(resolutionText);
+    const auto bitsList = ParseInts(Option(argc, argv, "--bits", "4,5,8"));
     settings.Runs = std::max(1, std::stoi(Option(argc, argv, "--runs", "3")));
     SettleSeconds = std::max(0.0, std::stod(Option(argc, argv, "--settle-seconds", "0")));
-    const auto qcResolutions = IntList(Option(argc, argv, "--qc-resolutions", resolutionText));
-    const auto vdbResolutions = IntList(Option(argc, argv, "--vdb-resolutions", resolutionText));
+    const auto qcResolutions = ParseInts(Option(argc, argv, "--qc-resolutions", resolutionText));
+    const auto vdbResolutions = ParseInts(Option(argc, argv, "--vdb-resolutions", resolutionText));
     settings.MemoryFraction = std::stod(Option(argc, argv, "--memory-fraction", "0.6"));
     settings.MetricDensity = std::stod(Option(argc, argv, "--metric-density", "16"));
     const std::string heap = Option(argc, argv, "--heap", "warm");
@@ -993,7 +748,7 @@ int main(int argc, char* argv[])
     const int nonuniformLevel = std::stoi(Option(argc, argv, "--nonuniform-level", "3"));
     const int targetBits = 8; // the bits of the accuracy targets, the scaling and nonuniform runs
     vtkSMPTools::Initialize(threads);
-    SetHeapPolicy(heap);
+    obench::SetHeapPolicy(heap);
     openvdb::initialize();
 
     const double startWall = WallSeconds();
@@ -1010,25 +765,14 @@ int main(int argc, char* argv[])
     json.Value("smp_backend", vtkSMPTools::GetBackend() ? vtkSMPTools::GetBackend() : "");
     json.Value("smp_threads", vtkSMPTools::GetEstimatedNumberOfThreads());
     json.Value("tbb_threads", tbb::this_task_arena::max_concurrency());
-    {
-      std::ifstream cpu("/proc/cpuinfo");
-      std::string line;
-      while (std::getline(cpu, line))
-      {
-        if (line.rfind("model name", 0) == 0)
-        {
-          json.Value("cpu", line.substr(line.find(':') + 2));
-          break;
-        }
-      }
-    }
+    json.Value("cpu", obench::CpuModel());
     json.Value("heap_policy", heap);
     json.Value("source_state", Option(argc, argv, "--source-state", ""));
-    const double touch = FirstTouch64MiBSeconds();
+    const double touch = obench::FirstTouchSeconds(64);
     json.Value("first_touch_64MiB_s", touch);
     json.Value("first_touch_MB_per_s", touch > 0 ? 64.0 * 1.048576 / touch : 0.0);
-    json.Value("mem_available_bytes_at_start", MemAvailableBytes());
-    json.Values("load_average_at_start", LoadAverage());
+    json.Value("mem_available_bytes_at_start", obench::MemAvailableBytes());
+    json.Value("load_average_at_start", obench::LoadAverage());
 #ifdef NDEBUG
     json.Value("build", "release (NDEBUG)");
 #else
@@ -1036,13 +780,13 @@ int main(int argc, char* argv[])
 #endif
     json.EndObject();
     json.BeginObject("options");
-    json.Values("meshes", meshNames);
-    json.Values("resolutions", resolutions);
-    json.Values("bits", bitsList);
+    json.Value("meshes", meshNames);
+    json.Value("resolutions", resolutions);
+    json.Value("bits", bitsList);
     json.Value("runs", settings.Runs);
     json.Value("settle_seconds", SettleSeconds);
-    json.Values("qc_resolutions", qcResolutions);
-    json.Values("vdb_resolutions", vdbResolutions);
+    json.Value("qc_resolutions", qcResolutions);
+    json.Value("vdb_resolutions", vdbResolutions);
     json.Value("memory_fraction", settings.MemoryFraction);
     json.Value("metric_mesh_samples_per_cell_area", settings.MetricDensity);
     json.Value("scaling_resolution", scalingResolution);
@@ -1067,7 +811,7 @@ int main(int argc, char* argv[])
       json.Value("description", mesh.Description);
       json.Value("triangles", static_cast<long long>(mesh.Data->GetNumberOfPolys()));
       json.Value("points", static_cast<long long>(mesh.Data->GetNumberOfPoints()));
-      json.Values("bounds", std::vector<double>(mesh.Bounds, mesh.Bounds + 6));
+      json.Value("bounds", std::vector<double>(mesh.Bounds, mesh.Bounds + 6));
       json.Value("setup_seconds", mesh.SetupSeconds);
     };
     std::map<Key, Summary> oursByKey; // uniform results by (mesh, resolution, bits)
@@ -1088,11 +832,11 @@ int main(int argc, char* argv[])
         const obuffer::Grid grid = OurGrid(mesh, resolution);
         json.BeginObject();
         json.Value("resolution", resolution);
-        json.Values(
+        json.Value(
           "grid_dimensions", std::vector<long long>(grid.Dimensions, grid.Dimensions + 3));
         json.Value("grid_spacing", grid.Spacing[0]);
-        json.Values("grid_origin", std::vector<double>(grid.Origin, grid.Origin + 3));
-        json.Values("load_average_before", LoadAverage());
+        json.Value("grid_origin", std::vector<double>(grid.Origin, grid.Origin + 3));
+        json.Value("load_average_before", obench::LoadAverage());
 
         std::vector<Method> methods;
         for (int bits : bitsList)
@@ -1122,7 +866,7 @@ int main(int argc, char* argv[])
           const double bins =
             static_cast<double>(d[0]) * static_cast<double>(d[1]) * static_cast<double>(d[2]);
           const double need = static_cast<double>(sizeof(QuadricBinLayout)) * bins;
-          const double available = MemAvailableBytes();
+          const double available = obench::MemAvailableBytes();
           if (need > settings.MemoryFraction * available)
           {
             std::ostringstream why;
@@ -1155,7 +899,7 @@ int main(int argc, char* argv[])
         MeasureAndDescribe(json, methods, settings.Runs);
         json.EndArray();
         json.Value("measure_and_describe_seconds", WallSeconds() - t0);
-        json.Values("load_average_after", LoadAverage());
+        json.Value("load_average_after", obench::LoadAverage());
         json.BeginArray("skipped");
         for (const auto& s : skipped)
         {
@@ -1206,7 +950,7 @@ int main(int argc, char* argv[])
       json.EndObject();
     }
     json.EndArray();
-    json.Values("skipped_peers", skippedEverywhere);
+    json.Value("skipped_peers", skippedEverywhere);
 
     // Speed targets at 512^3 on M1: our time at most 1/10 of OpenVDB's, 1/50 of QC's.
     json.BeginArray("speed_targets_M1_512");
@@ -1239,7 +983,7 @@ int main(int argc, char* argv[])
       json.BeginObject("scaling");
       json.Value("resolution", scalingResolution);
       json.Value("bits_per_axis", targetBits);
-      json.Values("load_average_before", LoadAverage());
+      json.Value("load_average_before", obench::LoadAverage());
       json.BeginArray("meshes");
       for (const Mesh* m : { &small, &large })
       {
@@ -1256,7 +1000,7 @@ int main(int argc, char* argv[])
       json.BeginArray("results");
       MeasureAndDescribe(json, methods, settings.Runs);
       json.EndArray();
-      json.Values("load_average_after", LoadAverage());
+      json.Value("load_average_after", obench::LoadAverage());
       const double triangleRatio = static_cast<double>(large.Data->GetNumberOfPolys()) /
         static_cast<double>(small.Data->GetNumberOfPolys());
       json.Value("triangle_ratio", triangleRatio);
@@ -1280,7 +1024,7 @@ int main(int argc, char* argv[])
       json.Value("maximum_error", nonuniformError);
       json.Value("maximum_level", nonuniformLevel);
       json.Value("bits_per_axis", targetBits);
-      json.Values("load_average_before", LoadAverage());
+      json.Value("load_average_before", obench::LoadAverage());
       std::vector<Method> methods;
       methods.push_back(MakeOurs(mesh, nonuniformResolution, targetBits,
         vtkPolyDataToOBuffer::NONUNIFORM, nonuniformError, nonuniformLevel, settings));
@@ -1298,7 +1042,7 @@ int main(int argc, char* argv[])
       json.BeginArray("results");
       MeasureAndDescribe(json, methods, settings.Runs);
       json.EndArray();
-      json.Values("load_average_after", LoadAverage());
+      json.Value("load_average_after", obench::LoadAverage());
       size_t next = 1;
       Summary uniform[2]; // fine, base
       int k = 0;
@@ -1356,7 +1100,7 @@ int main(int argc, char* argv[])
     rusage usage;
     getrusage(RUSAGE_SELF, &usage);
     json.Value("peak_resident_bytes", static_cast<double>(usage.ru_maxrss) * 1024.0);
-    json.Values("load_average_at_end", LoadAverage());
+    json.Value("load_average_at_end", obench::LoadAverage());
     json.EndObject();
     std::cout << json.Str();
   }

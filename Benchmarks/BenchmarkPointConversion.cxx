@@ -333,15 +333,6 @@ Method MakePeer(vtkPolyData* input, const int* divisions, int resolution)
   return m;
 }
 
-std::vector<int> ParseInts(const std::string& text)
-{
-  std::vector<int> v;
-  for (vtkIdType x : obench::ParseSizes(text))
-  {
-    v.push_back(static_cast<int>(x));
-  }
-  return v;
-}
 } // namespace
 
 int main(int argc, char* argv[])
@@ -351,7 +342,8 @@ int main(int argc, char* argv[])
     const std::string dataDir = obench::Option(argc, argv, "--data", OBUFFER_DATA_DIR);
     const auto sizes =
       obench::ParseSizes(obench::Option(argc, argv, "--sizes", "1000000,2000000,5000000,10000000"));
-    const auto resolutions = ParseInts(obench::Option(argc, argv, "--resolutions", "512,1024"));
+    const auto resolutions =
+      obench::ParseInts(obench::Option(argc, argv, "--resolutions", "512,1024"));
     const int runs = std::max(1, std::stoi(obench::Option(argc, argv, "--runs", "5")));
     const int threads = std::stoi(obench::Option(argc, argv, "--threads", "0"));
     const int bits = std::stoi(obench::Option(argc, argv, "--bits", "8"));

@@ -387,15 +387,6 @@ double RunOurs(Json& json, vtkPolyData* input, int resolution, int bits, const s
   return static_cast<double>(bytes) / samples;
 }
 
-std::vector<int> ParseInts(const std::string& text)
-{
-  std::vector<int> v;
-  for (vtkIdType x : obench::ParseSizes(text))
-  {
-    v.push_back(static_cast<int>(x));
-  }
-  return v;
-}
 } // namespace
 
 int main(int argc, char* argv[])
@@ -405,8 +396,9 @@ int main(int argc, char* argv[])
     const std::string dataDir = obench::Option(argc, argv, "--data", OBUFFER_DATA_DIR);
     const auto sizes =
       obench::ParseSizes(obench::Option(argc, argv, "--sizes", "1000000,2000000,5000000,10000000"));
-    const auto resolutions = ParseInts(obench::Option(argc, argv, "--resolutions", "512,1024"));
-    const auto bitsList = ParseInts(obench::Option(argc, argv, "--bits", "4,8,16"));
+    const auto resolutions =
+      obench::ParseInts(obench::Option(argc, argv, "--resolutions", "512,1024"));
+    const auto bitsList = obench::ParseInts(obench::Option(argc, argv, "--bits", "4,8,16"));
     const std::string tmp = obench::Option(
       argc, argv, "--tmp", std::filesystem::temp_directory_path().string());
     std::filesystem::create_directories(tmp);
