@@ -60,6 +60,8 @@
 #ifndef OBufferFileFormat_h
 #define OBufferFileFormat_h
 
+#include "vtkType.h"
+
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -82,6 +84,32 @@ constexpr std::uint32_t MaximumComponents = 4096;
 constexpr std::uint32_t FlagAdaptive = 2;
 /// zlib's worst-case expansion ratio is 1032:1; anything claiming more is corrupt.
 constexpr std::uint64_t MaximumZlibRatio = 1032;
+
+/// The VTK value types an attribute array of a file may have: the numeric ones, each stored as
+/// its own bytes (so writer and reader agree on which arrays a file can hold).
+inline bool IsAttributeType(int type)
+{
+  switch (type)
+  {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR:
+    case VTK_UNSIGNED_CHAR:
+    case VTK_SHORT:
+    case VTK_UNSIGNED_SHORT:
+    case VTK_INT:
+    case VTK_UNSIGNED_INT:
+    case VTK_LONG:
+    case VTK_UNSIGNED_LONG:
+    case VTK_LONG_LONG:
+    case VTK_UNSIGNED_LONG_LONG:
+    case VTK_ID_TYPE:
+    case VTK_FLOAT:
+    case VTK_DOUBLE:
+      return true;
+    default:
+      return false;
+  }
+}
 
 enum Codec : std::uint16_t
 {

@@ -151,30 +151,6 @@ void ReadSection(Input& in, const char tag[4], SizeRange sizes, std::vector<unsi
   }
 }
 
-bool IsReadableType(int type)
-{
-  switch (type)
-  {
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR:
-    case VTK_UNSIGNED_CHAR:
-    case VTK_SHORT:
-    case VTK_UNSIGNED_SHORT:
-    case VTK_INT:
-    case VTK_UNSIGNED_INT:
-    case VTK_LONG:
-    case VTK_UNSIGNED_LONG:
-    case VTK_LONG_LONG:
-    case VTK_UNSIGNED_LONG_LONG:
-    case VTK_ID_TYPE:
-    case VTK_FLOAT:
-    case VTK_DOUBLE:
-      return true;
-    default:
-      return false;
-  }
-}
-
 /// The bits after the last value of a packed section must be zero, so that a file has one
 /// encoding of its values and reading then writing it gives the same bytes.
 void CheckPadding(const std::vector<unsigned char>& payload, std::uint64_t bits, const char* name)
@@ -488,7 +464,7 @@ void Parse(Input& in, vtkOBuffer* output)
     const std::uint32_t components = fmt::GetU32(p + 4);
     const std::uint64_t tuples = fmt::GetU64(p + 8);
     const std::int32_t role = static_cast<std::int32_t>(fmt::GetU32(p + 16));
-    if (!IsReadableType(type) || components < 1 || components > fmt::MaximumComponents)
+    if (!fmt::IsAttributeType(type) || components < 1 || components > fmt::MaximumComponents)
     {
       Fail("attribute '" + Printable(name) + "' has an unknown type or component count");
     }

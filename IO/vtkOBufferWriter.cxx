@@ -73,30 +73,6 @@ bool AppendSection(std::string& out, const char tag[4], const unsigned char* raw
   out.append(reinterpret_cast<const char*>(payload), static_cast<size_t>(stored));
   return true;
 }
-
-bool IsWritableType(int type)
-{
-  switch (type)
-  {
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR:
-    case VTK_UNSIGNED_CHAR:
-    case VTK_SHORT:
-    case VTK_UNSIGNED_SHORT:
-    case VTK_INT:
-    case VTK_UNSIGNED_INT:
-    case VTK_LONG:
-    case VTK_UNSIGNED_LONG:
-    case VTK_LONG_LONG:
-    case VTK_UNSIGNED_LONG_LONG:
-    case VTK_ID_TYPE:
-    case VTK_FLOAT:
-    case VTK_DOUBLE:
-      return true;
-    default:
-      return false;
-  }
-}
 } // namespace
 
 vtkOBufferWriter::vtkOBufferWriter() = default;
@@ -147,7 +123,7 @@ void vtkOBufferWriter::WriteData()
       continue;
     }
     auto* data = vtkDataArray::SafeDownCast(array);
-    if (!data || !IsWritableType(data->GetDataType()) ||
+    if (!data || !fmt::IsAttributeType(data->GetDataType()) ||
       strlen(name) > fmt::MaximumNameLength ||
       data->GetNumberOfComponents() > static_cast<int>(fmt::MaximumComponents))
     {

@@ -18,64 +18,27 @@ It checks, with ParaView's own plugin manager, proxies, data information, views 
      TestOBufferSplatsRepresentation.py.)
 Any failure raises, so pvpython exits non-zero and ctest reports the test as failed.
 """
-import argparse
 import csv
 import math
 import os
 import sys
 import xml.etree.ElementTree as ElementTree
 
-parser = argparse.ArgumentParser()
-parser.add_argument("--plugin", required=True, help="the built plugin library (OBuffer.so)")
-parser.add_argument("--plugin-xml", required=True, help="the plugin's server-manager XML")
-parser.add_argument("--data", required=True, help="Testing/Data")
-parser.add_argument("--baseline-dir", required=True, help="Testing/Data/Baseline")
-parser.add_argument("--temp-dir", required=True, help="where test images and files go")
-parser.add_argument("--threshold", type=float, default=10.0,
-                    help="vtkTesting image threshold (vtkImageDifference's thresholded error)")
-args = parser.parse_args()
-os.makedirs(args.temp_dir, exist_ok=True)
+# pvpython may not put the script's folder on the path, as python does.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from paraview_test_support import (
+    check, collect_errors, compare_with_baseline, finish, take_errors, parse_arguments,
+)
+
+args = parse_arguments(plugin_xml=True)
 
 from paraview import servermanager
 from paraview.simple import (
     Calculator, ColorBy, CreateView, CreateWriter, ExportView,
     LoadPlugin, OpenDataFile, PassArrays, PLYReader, Render, SaveScreenshot, Show,
 )
-from vtkmodules.util.misc import calldata_type
-from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkOutputWindow
-from vtkmodules.vtkImagingCore import vtkImageDifference
-from vtkmodules.vtkIOImage import vtkPNGReader
-from vtkmodules.vtkTestingRendering import vtkTesting
 
-failures = []
-
-
-def check(condition, message):
-    """Record a failed check (the test goes on, to report every failure at once)."""
-    if not condition:
-        failures.append(message)
-        print("FAILED: " + message, flush=True)
-    return condition
-
-
-# Collect every VTK / server-manager error (e.g. a property whose command the VTK class lacks)
-# from the output window's ErrorEvent. (The window itself stays: pvpython prints through it.)
-collected_errors = []
-
-
-@calldata_type(VTK_STRING)
-def on_error(caller, event, text):
-    collected_errors.append(str(text))
-
-
-vtkOutputWindow.GetInstance().AddObserver(vtkCommand.ErrorEvent, on_error)
-
-
-def take_errors():
-    taken = list(collected_errors)
-    del collected_errors[:]
-    return taken
-
+collect_errors()
 
 pxm = servermanager.ProxyManager()
 
@@ -331,31 +294,9 @@ print("(d) .obuf written (%d bytes) and read back by the factories' proxies"
 def compare(view, name):
     image = os.path.join(args.temp_dir, name)
     SaveScreenshot(image, view, ImageResolution=[400, 400])
-    png = vtkPNGReader()
-    png.SetFileName(image)
-    png.Update()
-    testing = vtkTesting()
-    testing.AddArgument("-V")
-    testing.AddArgument(os.path.join(args.baseline_dir, name))
-    testing.AddArgument("-T")
-    testing.AddArgument(args.temp_dir)
-    result = testing.RegressionTest(png, args.threshold)
-    error = float("nan")
-    baseline_file = os.path.join(args.baseline_dir, name)
-    if os.path.isfile(baseline_file):  # the same measure, to report it when the test passes
-        baseline = vtkPNGReader()
-        baseline.SetFileName(baseline_file)
-        difference = vtkImageDifference()
-        difference.SetInputConnection(png.GetOutputPort())
-        difference.SetImageConnection(baseline.GetOutputPort())
-        difference.Update()
-        error = difference.GetThresholdedError()
-    check(result == vtkTesting.PASSED,
-          "%s differs from the baseline by more than the threshold %g (see %s)"
-          % (name, args.threshold, args.temp_dir))
+    passed, error = compare_with_baseline(image, name, args)
     print("(e) %s compared with the baseline: error %g, threshold %g: %s"
-          % (name, error, args.threshold, "passed" if result == vtkTesting.PASSED else "FAILED"),
-          flush=True)
+          % (name, error, args.threshold, "passed" if passed else "FAILED"), flush=True)
 
 
 def render_view():
@@ -438,7 +379,4 @@ check(all(db[2 * a] >= ply_bounds[2 * a] - slack and db[2 * a + 1] <= ply_bounds
 print("(f) Volume To O-Buffer: %d CT samples, %d range-grid samples"
       % (volume_info.GetNumberOfPoints(), depth_info.GetNumberOfPoints()), flush=True)
 
-if failures:
-    print("%d check(s) failed" % len(failures))
-    sys.exit(1)
-print("all checks passed")
+finish()

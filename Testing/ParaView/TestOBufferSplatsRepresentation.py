@@ -27,60 +27,29 @@ functions) and the plugin under test:
 A representation that draws nothing fails (b), (c) and the baseline comparison. Any failed
 check makes pvpython exit non-zero, so ctest reports the test as failed.
 """
-import argparse
 import os
 import sys
 
-parser = argparse.ArgumentParser()
-parser.add_argument("--plugin", required=True, help="the built plugin library (OBuffer.so)")
-parser.add_argument("--data", required=True, help="Testing/Data")
-parser.add_argument("--baseline-dir", required=True, help="Testing/Data/Baseline")
-parser.add_argument("--temp-dir", required=True, help="where test images and files go")
-parser.add_argument("--threshold", type=float, default=10.0,
-                    help="vtkTesting image threshold (vtkImageDifference's thresholded error)")
-args = parser.parse_args()
-os.makedirs(args.temp_dir, exist_ok=True)
-
 import numpy
+
+# pvpython may not put the script's folder on the path, as python does.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from paraview_test_support import (
+    check, collect_errors, compare_with_baseline, finish, parse_arguments, read_png,
+    take_errors, thresholded_error,
+)
+
+args = parse_arguments()
+
 from paraview.simple import (
     ColorBy, CreateView, CreateWriter, Elevation, GetColorTransferFunction,
     GetOpacityTransferFunction, LoadPlugin, OpenDataFile, Render, SaveScreenshot, Show, Sphere,
 )
-from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand, vtkOutputWindow
 from vtkmodules.vtkCommonDataModel import vtkImageData
 from vtkmodules.vtkImagingCore import vtkImageDifference
-from vtkmodules.vtkIOImage import vtkPNGReader
-from vtkmodules.vtkTestingRendering import vtkTesting
 
-failures = []
-
-
-def check(condition, message):
-    """Record a failed check (the test goes on, to report every failure at once)."""
-    if not condition:
-        failures.append(message)
-        print("FAILED: " + message, flush=True)
-    return condition
-
-
-collected_errors = []
-
-
-@calldata_type(VTK_STRING)
-def on_error(caller, event, text):
-    collected_errors.append(str(text))
-
-
-vtkOutputWindow.GetInstance().AddObserver(vtkCommand.ErrorEvent, on_error)
-
-
-def take_errors():
-    taken = list(collected_errors)
-    del collected_errors[:]
-    return taken
-
+collect_errors()
 
 SIZE = 400
 # White: vtkImageDifference only counts a pixel's channels that differ by more than 105 of 255,
@@ -102,10 +71,7 @@ def screenshot(view, name):
     """Render `view` into temp-dir/name; return (file, image as float RGB array, top row first)."""
     path = os.path.join(args.temp_dir, name)
     SaveScreenshot(path, view, ImageResolution=[SIZE, SIZE])
-    png = vtkPNGReader()
-    png.SetFileName(path)
-    png.Update()
-    image = png.GetOutput()
+    image = read_png(path).GetOutput()
     width, height, _ = image.GetDimensions()
     pixels = vtk_to_numpy(image.GetPointData().GetScalars()).reshape(height, width, -1)
     return path, pixels[::-1, :, :3].astype(float) / 255.0
@@ -117,28 +83,12 @@ def foreground(pixels):
     return numpy.abs(pixels - background).max(axis=2) > 0.03
 
 
-def thresholded_error(file_a, file_b):
-    readers = []
-    for f in (file_a, file_b):
-        reader = vtkPNGReader()
-        reader.SetFileName(f)
-        reader.Update()
-        readers.append(reader)
-    difference = vtkImageDifference()
-    difference.SetInputConnection(readers[0].GetOutputPort())
-    difference.SetImageConnection(readers[1].GetOutputPort())
-    difference.Update()
-    return difference.GetThresholdedError()
-
-
 def empty_image_error(name):
     """vtkImageDifference's error between the baseline and an image of the background only."""
     baseline = os.path.join(args.baseline_dir, name)
     if not os.path.isfile(baseline):
         return float("nan")
-    reader = vtkPNGReader()
-    reader.SetFileName(baseline)
-    reader.Update()
+    reader = read_png(baseline)
     empty = vtkImageData()
     empty.DeepCopy(reader.GetOutput())
     colours = vtk_to_numpy(empty.GetPointData().GetScalars())
@@ -151,28 +101,15 @@ def empty_image_error(name):
     return difference.GetThresholdedError()
 
 
-def compare_with_baseline(path, name):
-    testing = vtkTesting()
-    testing.AddArgument("-V")
-    testing.AddArgument(os.path.join(args.baseline_dir, name))
-    testing.AddArgument("-T")
-    testing.AddArgument(args.temp_dir)
-    png = vtkPNGReader()
-    png.SetFileName(path)
-    png.Update()
-    result = testing.RegressionTest(png, args.threshold)
-    baseline = os.path.join(args.baseline_dir, name)
-    error = thresholded_error(path, baseline) if os.path.isfile(baseline) else float("nan")
-    check(result == vtkTesting.PASSED,
-          "%s differs from the baseline by more than the threshold %g (see %s)"
-          % (name, args.threshold, args.temp_dir))
+def compare(path, name):
+    passed, error = compare_with_baseline(path, name, args)
     # The comparison must be able to fail: an image without splats is far from the baseline.
     empty = empty_image_error(name)
     check(empty > 10.0 * args.threshold,
           "an image of the background alone is only %g from the baseline (threshold %g)"
           % (empty, args.threshold))
     print("(c) %s compared with the baseline: error %g, threshold %g: %s (background alone: %g)"
-          % (name, error, args.threshold, "passed" if result == vtkTesting.PASSED else "FAILED",
+          % (name, error, args.threshold, "passed" if passed else "FAILED",
              empty), flush=True)
 
 
@@ -359,7 +296,7 @@ check(drawn.size > 0 and (drawn[:, 1] > drawn[:, 2] + 0.1).mean() > 0.05,
       "the Viridis preset's green and yellow are missing")
 print("(c) edited transfer functions: coverage %.3f (opaque %.3f), statistics %s"
       % (edited_covered.mean(), opaque_covered.mean(), stats), flush=True)
-compare_with_baseline(edited_file, "ParaViewOBufferSplats.png")
+compare(edited_file, "ParaViewOBufferSplats.png")
 
 # ---------------------------------------------------------------------------------------------
 # (d) Translucent geometry in the view: with depth peeling for volumes (ParaView's default) the
@@ -457,9 +394,4 @@ check(thresholded_error(blended["Composite"][0], blended["Maximum Intensity"][0]
 print("(f) blend modes: centre pixel composite %s, maximum intensity %s"
       % (centre["Composite"], mip), flush=True)
 
-for error in take_errors():
-    check(False, "unexpected error: " + error)
-if failures:
-    print("%d check(s) failed" % len(failures))
-    sys.exit(1)
-print("all checks passed")
+finish()
