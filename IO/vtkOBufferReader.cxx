@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -204,7 +205,8 @@ std::uint64_t Checked(std::uint64_t a, std::uint64_t b)
 }
 
 /// Parse a whole .obuf image into `output`.
-void Parse(Input& in, vtkOBuffer* output)
+/// `progress` is told the share of the file's sections read so far.
+void Parse(Input& in, vtkOBuffer* output, const std::function<void(double)>& progress)
 {
   unsigned char header[fmt::HeaderSize];
   if (!in.Read(header, sizeof(header)))
@@ -286,6 +288,7 @@ void Parse(Input& in, vtkOBuffer* output)
   {
     std::memcpy(keys->GetPointer(0), payload.data(), payload.size());
   }
+  progress(0.1);
   ReadSection(in, "BCNT", Exactly(Checked(nb, 4)), payload);
   vtkNew<vtkIdTypeArray> starts;
   starts->SetNumberOfValues(static_cast<vtkIdType>(nb + 1));
@@ -387,6 +390,7 @@ void Parse(Input& in, vtkOBuffer* output)
     offsetBits = Checked(values, static_cast<std::uint64_t>(grid.BitsPerAxis));
   }
   const unsigned char* sampleLevels = levels ? levels->GetPointer(0) : nullptr;
+  progress(0.4);
   auto bitsOf = [&](std::uint64_t v) {
     return obuffer::SampleBits(grid.BitsPerAxis, sampleLevels ? sampleLevels[v / d] : 0);
   };
@@ -436,6 +440,8 @@ void Parse(Input& in, vtkOBuffer* output)
       offsets = shorts;
     }
   }
+
+  progress(0.6);
 
   // Attributes.
   vtkPointData* pd = output->GetPointData();
@@ -502,6 +508,7 @@ void Parse(Input& in, vtkOBuffer* output)
     {
       pd->SetActiveAttribute(name.c_str(), role);
     }
+    progress(0.6 + 0.3 * (i + 1.0) / arrays);
   }
   ReadSection(in, "END ", Exactly(0), payload);
   if (in.Remaining() != 0)
@@ -610,12 +617,13 @@ int vtkOBufferReader::RequestData(
       return 0;
     }
   }
+  this->UpdateProgress(0.05);
   const std::string& data = this->ReadFromInputString ? this->InputString : bytes;
   Input in(reinterpret_cast<const unsigned char*>(data.data()), data.size());
   vtkNew<vtkOBuffer> result;
   try
   {
-    Parse(in, result);
+    Parse(in, result, [this](double share) { this->UpdateProgress(0.05 + 0.9 * share); });
   }
   catch (const ReadError& e)
   {
@@ -638,6 +646,7 @@ int vtkOBufferReader::RequestData(
     return 0;
   }
   output->ShallowCopy(result);
+  this->UpdateProgress(1.0);
   return 1;
 }
 

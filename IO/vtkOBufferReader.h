@@ -7,7 +7,8 @@
  * sizes against the sample counts and the bytes left in the file (so a lying count cannot make
  * it allocate more than the file could hold), the zlib streams, and the O-buffer structure
  * itself. A corrupt, truncated or hostile file gives an error and an empty output, never a
- * partial O-buffer.
+ * partial O-buffer. Progress events follow the sections read (bricks, local indices, offsets,
+ * each attribute array) and end at 1 once the output is set.
  */
 #ifndef vtkOBufferReader_h
 #define vtkOBufferReader_h

@@ -9,7 +9,10 @@
 #include "OBufferFileEditing.h"
 #include "OBufferFileTestData.h"
 #include "vtkAbstractArray.h"
+#include "vtkCallbackCommand.h"
+#include "vtkCommand.h"
 #include "vtkFieldData.h"
+#include "vtkFloatArray.h"
 #include "vtkPLYReader.h"
 #include "vtkPointSource.h"
 #include "vtkPoints.h"
@@ -290,6 +293,62 @@ TEST(OBufferFiles, RealScanRoundTripsThroughAFile)
   EXPECT_EQ(onDisk, WriteToString(ob, 6));
   EXPECT_EQ(WriteToString(reader->GetOBufferOutput(), 6), onDisk);
   std::remove(path.c_str());
+}
+
+// Progress events of the writer and the reader: several, increasing, ending at 1; the reader
+// reports each attribute array it reads.
+TEST(OBufferFiles, WriterAndReaderReportProgress)
+{
+  vtkNew<vtkPLYReader> ply;
+  ply->SetFileName(OBUFFER_DATA_DIR "/bunny_scans/bun000.ply");
+  vtkNew<vtkPolyDataToOBuffer> convert;
+  convert->SetInputConnection(ply->GetOutputPort());
+  convert->SetResolution(128);
+  convert->SetBitsPerAxis(8);
+  convert->Update();
+  auto record = [](vtkAlgorithm* algorithm, std::vector<double>& progress) {
+    vtkNew<vtkCallbackCommand> callback;
+    callback->SetClientData(&progress);
+    callback->SetCallback([](vtkObject*, unsigned long, void* client, void* data) {
+      static_cast<std::vector<double>*>(client)->push_back(*static_cast<double*>(data));
+    });
+    algorithm->AddObserver(vtkCommand::ProgressEvent, callback);
+  };
+  auto check = [](const std::vector<double>& progress) {
+    EXPECT_GE(progress.size(), 4u);
+    EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end()));
+    EXPECT_EQ(progress.empty() ? 0.0 : progress.back(), 1.0);
+  };
+  // The number of reader events for the O-buffer with `arrays` attribute arrays added.
+  auto readerEvents = [&](int arrays) {
+    vtkNew<vtkOBuffer> ob;
+    ob->ShallowCopy(convert->GetOBufferOutput());
+    for (int a = 0; a < arrays; ++a)
+    {
+      vtkNew<vtkFloatArray> values;
+      values->SetName(("Attribute" + std::to_string(a)).c_str());
+      values->SetNumberOfValues(ob->GetNumberOfSamples());
+      values->Fill(a);
+      ob->GetPointData()->AddArray(values);
+    }
+    std::vector<double> written, read;
+    vtkNew<vtkOBufferWriter> writer;
+    writer->SetInputData(ob);
+    writer->WriteToOutputStringOn();
+    record(writer, written);
+    EXPECT_EQ(writer->Write(), 1);
+    vtkNew<vtkOBufferReader> reader;
+    reader->ReadFromInputStringOn();
+    reader->SetInputString(writer->GetOutputString());
+    record(reader, read);
+    reader->Update();
+    EXPECT_STREQ(reader->GetLastError(), "");
+    EXPECT_EQ(reader->GetOBufferOutput()->GetNumberOfSamples(), ob->GetNumberOfSamples());
+    check(written);
+    check(read);
+    return read.size();
+  };
+  EXPECT_EQ(readerEvents(3), readerEvents(0) + 3);
 }
 
 TEST(OBufferFiles, PointSourceRoundTrips)
