@@ -23,6 +23,19 @@ using Vec4 = std::array<double, 4>;
 /// Four floats in one SSE register (GCC/Clang vector extension): a sample's clip coordinates.
 /// Per-sample warping adds small table entries to a row origin computed in double, so float
 /// loses nothing that matters on screen even for grids far from the world origin.
+/// The functions of the frame's inner loops are compiled twice, for x86-64-v3 (AVX2, FMA) and
+/// for the baseline x86-64, and the loader picks the one the CPU runs (GCC's function
+/// multiversioning; the callees they inline come in both forms, the others stay baseline):
+/// frames 8-9 % faster in the rendering benchmark's case 6 on an AMD EPYC, and the library
+/// still runs on any x86-64. The sanitizer build compiles the baseline only, so that between
+/// them CI's two builds run both forms on a CPU that has AVX2.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) &&                          \
+  !defined(__SANITIZE_ADDRESS__)
+#define OBUFFER_SPLAT_HOT __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define OBUFFER_SPLAT_HOT
+#endif
+
 typedef float Float4 __attribute__((vector_size(16)));
 typedef int Int4 __attribute__((vector_size(16)));
 inline Float4 ToFloat4(const Vec4& v)
@@ -615,6 +628,7 @@ public:
 
   /// Composite every brick that touches rows [y0, y1), then (with an exchange) whatever rows
   /// other strips' threads hand over, until none is left.
+  OBUFFER_SPLAT_HOT
   void RenderStrip(int y0, int y1, StripExchange* exchange, int slot, SplatStatistics& stats) const
   {
     const int width = this->Cam.Width;
@@ -1008,6 +1022,7 @@ public:
   /// cases 1 and 2). Conservative: a box that crosses the eye plane may always show. The
   /// corners are projected four at a time (PixelLanes; one scalar division per corner made
   /// this test a third of its cost; paired, 3.4 % faster frames in case 2).
+  OBUFFER_SPLAT_HOT
   bool BoxMayShow(const Float4& origin, const BoxCorners& corners, int y0, int y1,
     const StripState& strip) const
   {
@@ -1115,6 +1130,7 @@ public:
 
   /// Warp a batch of samples of brick `fb` to clip coordinates and the screen. The samples
   /// are independent, so the loads, table lookups and sums of one overlap those of the next.
+  OBUFFER_SPLAT_HOT
   void Warp(const FrameBrick& fb, WarpBatch& batch) const
   {
     const Grid& g = this->In.BaseGrid;
@@ -1265,6 +1281,7 @@ public:
 
   /// Composite the footprint of sample i, warped to clip coordinates c and the screen
   /// (ProjectBatch), into rows [y0, y1); returns whether anything was drawn.
+  OBUFFER_SPLAT_HOT
   bool Splat(
     std::int64_t i, const Float4& c, const Float4& screen, int y0, int y1, StripState& strip) const
   {
@@ -1424,6 +1441,7 @@ public:
   /// and that it is in front of; a pixel keeps the largest (of equals, the lower material's,
   /// so that the order does not matter) as (scalar, entry, material, 1), which ResolveMaximum
   /// turns into colour. Returns whether the sample had a pixel in its box.
+  OBUFFER_SPLAT_HOT
   bool SplatMaximum(
     std::int64_t i, const Float4& c, const Float4& screen, int y0, int y1) const
   {
