@@ -468,6 +468,25 @@ public:
     stats.Bricks = nb;
   }
 
+  /// SplatStatistics::Drawn: the union of the frame's bricks' rectangles (PrepareBricks).
+  void DrawnRectangle(int drawn[4]) const
+  {
+    drawn[0] = drawn[1] = INT_MAX;
+    drawn[2] = drawn[3] = INT_MIN;
+    for (const FrameBrick& fb : this->Bricks)
+    {
+      drawn[0] = std::min(drawn[0], fb.XMin);
+      drawn[1] = std::min(drawn[1], fb.YMin);
+      drawn[2] = std::max(drawn[2], fb.XMax);
+      drawn[3] = std::max(drawn[3], fb.YMax);
+    }
+    if (this->Bricks.empty())
+    {
+      drawn[0] = drawn[1] = 0;
+      drawn[2] = drawn[3] = -1;
+    }
+  }
+
   double Footprint() const
   {
     return std::max(this->Opt.VolumeFootprint * 1.2, this->Opt.SurfaceFootprint);
@@ -1784,6 +1803,7 @@ bool RenderSplats(const SplatInput& input, const SplatCamera& camera, const Spla
   SplatStatistics stats;
   Renderer renderer(input, camera, options, rgba);
   renderer.PrepareBricks(stats);
+  renderer.DrawnRectangle(stats.Drawn);
   // Horizontal strips of the image, one per thread, each compositing every brick that touches
   // it in the same front-to-back order (so the image does not depend on where strips end). A
   // brick touching two strips is warped by both, so few strips are best: two per thread

@@ -170,6 +170,10 @@ struct SplatStatistics
   std::int64_t SamplesWarped = 0;
   std::int64_t SamplesSplatted = 0;
   std::int64_t Handovers = 0; ///< rows handed from one strip's thread to another
+  /// The pixels a splat can have changed lie in columns [Drawn[0], Drawn[2]] and rows
+  /// [Drawn[1], Drawn[3]]: the union of the visited bricks' screen rectangles (their
+  /// footprints included); every pixel outside it is transparent. Drawn[2] < Drawn[0]: none.
+  int Drawn[4] = { 0, 0, -1, -1 };
 };
 
 /**

@@ -928,18 +928,33 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   this->LastStripHandovers = stats.Handovers;
 
   // Premultiplied 16-bit RGBA over whatever is drawn, in front of it (the depth test was done
-  // per sample against the depth buffer).
-  in.Display.resize(in.Image.size());
-  vtkSMPTools::For(0, static_cast<vtkIdType>(in.Image.size()), [&](vtkIdType b, vtkIdType e) {
-    for (vtkIdType i = b; i < e; ++i)
+  // per sample against the depth buffer). Only the rectangle the splats can have touched is
+  // converted and drawn: the pixels outside it are transparent and would add nothing.
+  const int* drawn = stats.Drawn;
+  const int used[2] = { drawn[2] - drawn[0] + 1, drawn[3] - drawn[1] + 1 };
+  if (used[0] <= 0 || used[1] <= 0)
+  {
+    return;
+  }
+  in.Display.resize(static_cast<size_t>(4) * used[0] * used[1]);
+  vtkSMPTools::For(0, used[1], [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType y = b; y < e; ++y)
     {
-      in.Display[static_cast<size_t>(i)] = static_cast<unsigned short>(
-        std::max(0.0f, std::min(1.0f, in.Image[static_cast<size_t>(i)])) * 65535.0f + 0.5f);
+      const float* from =
+        in.Image.data() + 4 * ((drawn[1] + y) * static_cast<std::int64_t>(width) + drawn[0]);
+      unsigned short* to = in.Display.data() + 4 * y * static_cast<std::int64_t>(used[0]);
+      for (int i = 0; i < 4 * used[0]; ++i)
+      {
+        to[i] =
+          static_cast<unsigned short>(std::max(0.0f, std::min(1.0f, from[i])) * 65535.0f + 0.5f);
+      }
     }
   });
-  int size[2] = { width, height };
-  int origin[2] = { 0, 0 };
-  in.Helper->RenderTexture(volume, renderer, size, size, size, origin, 0.001f, in.Display.data());
+  int size[2] = { used[0], used[1] };
+  int viewport[2] = { width, height };
+  int origin[2] = { drawn[0], drawn[1] };
+  in.Helper->RenderTexture(
+    volume, renderer, size, viewport, size, origin, 0.001f, in.Display.data());
 }
 
 void vtkOBufferVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)

@@ -26,6 +26,7 @@
 #include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
 #include "vtkSphereSource.h"
+#include "vtkUnsignedCharArray.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
 
@@ -272,6 +273,69 @@ TEST(SplatMapperStability, CameraInsideZoomAndParallel)
   const auto parallel = scene.Render();
   ASSERT_TRUE(AllFinite(parallel));
   EXPECT_GT(Coverage(parallel), 0.05);
+}
+
+// The mapper draws only the rectangle its splats can touch: what the window shows, over a black
+// background, is the mapper's image wherever the image has anything and black elsewhere, for the
+// ball small and off-centre, filling the window, cut by its edges, and from inside it. (The
+// display helper's texture filtering may move a value by up to half a pixel: each pixel is
+// compared with the range of the image's values around it.)
+TEST(SplatMapperStability, DrawnRectangleShowsTheWholeImage)
+{
+  auto ob = Ball();
+  Scene scene(ob);
+  const double d[3] = { 0.3, 0.4, 0.866 };
+  struct Camera
+  {
+    double Distance, Zoom, Pan;
+  };
+  for (const Camera& view : { Camera{ 400.0, 1.0, 60.0 }, Camera{ 120.0, 1.0, 0.0 },
+         Camera{ 120.0, 3.0, 10.0 }, Camera{ 1.0, 1.0, 0.0 } })
+  {
+    scene.View(d, view.Distance);
+    vtkCamera* camera = scene.Renderer->GetActiveCamera();
+    camera->Zoom(view.Zoom);
+    double focal[3], position[3];
+    camera->GetFocalPoint(focal);
+    camera->GetPosition(position);
+    focal[0] += view.Pan; // the ball off the image's centre
+    position[0] += view.Pan;
+    camera->SetFocalPoint(focal);
+    camera->SetPosition(position);
+    camera->SetClippingRange(std::min(0.5, view.Distance / 2), 1000);
+    const auto image = scene.Render();
+    ASSERT_TRUE(AllFinite(image));
+    ASSERT_GT(Coverage(image), 0.0) << view.Distance;
+    vtkNew<vtkUnsignedCharArray> pixels;
+    ASSERT_EQ(scene.Window->GetRGBACharPixelData(0, 0, 159, 159, 0, pixels), VTK_OK);
+    ASSERT_EQ(pixels->GetNumberOfValues(), 4 * 160 * 160);
+    const unsigned char* shown = pixels->GetPointer(0);
+    int worst = 0;
+    for (int y = 0; y < 160; ++y)
+    {
+      for (int x = 0; x < 160; ++x)
+      {
+        for (int c = 0; c < 3; ++c)
+        {
+          float lo = 1.0f, hi = 0.0f;
+          for (int v = std::max(0, y - 1); v <= std::min(159, y + 1); ++v)
+          {
+            for (int u = std::max(0, x - 1); u <= std::min(159, x + 1); ++u)
+            {
+              const float value = image[4 * (160 * v + u) + c];
+              lo = std::min(lo, value);
+              hi = std::max(hi, value);
+            }
+          }
+          const int value = shown[4 * (160 * y + x) + c];
+          const int below = static_cast<int>(std::floor(lo * 255.0f)) - value;
+          const int above = value - static_cast<int>(std::ceil(hi * 255.0f));
+          worst = std::max({ worst, below, above });
+        }
+      }
+    }
+    EXPECT_LE(worst, 2) << "distance " << view.Distance << ", zoom " << view.Zoom;
+  }
 }
 
 // The same views with every sample a disk, opaque and translucent: at the near plane a disk is
