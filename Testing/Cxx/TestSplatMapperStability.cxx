@@ -277,9 +277,10 @@ TEST(SplatMapperStability, CameraInsideZoomAndParallel)
 
 // The mapper draws only the rectangle its splats can touch: what the window shows, over a black
 // background, is the mapper's image wherever the image has anything and black elsewhere, for the
-// ball small and off-centre, filling the window, cut by its edges, and from inside it. (The
-// display helper's texture filtering may move a value by up to half a pixel: each pixel is
-// compared with the range of the image's values around it.)
+// ball small and off-centre, filling the window, cut by its edges, from inside it, and small
+// with maximum intensity projection. (The display helper's texture filtering may move a value
+// by up to half a pixel: each pixel is compared with the range of the image's values around
+// it.)
 TEST(SplatMapperStability, DrawnRectangleShowsTheWholeImage)
 {
   auto ob = Ball();
@@ -290,9 +291,16 @@ TEST(SplatMapperStability, DrawnRectangleShowsTheWholeImage)
     double Distance, Zoom, Pan;
   };
   for (const Camera& view : { Camera{ 400.0, 1.0, 60.0 }, Camera{ 120.0, 1.0, 0.0 },
-         Camera{ 120.0, 3.0, 10.0 }, Camera{ 1.0, 1.0, 0.0 } })
+         Camera{ 120.0, 3.0, 10.0 }, Camera{ 1.0, 1.0, 0.0 }, Camera{ -400.0, 1.0, 60.0 } })
   {
-    scene.View(d, view.Distance);
+    // The last view again from afar, with maximum intensity projection (its cells' images,
+    // not footprints, reach the pixels).
+    if (view.Distance < 0)
+    {
+      scene.Mapper->SetBlendModeToMaximumIntensity();
+    }
+    const double distance = std::fabs(view.Distance);
+    scene.View(d, distance);
     vtkCamera* camera = scene.Renderer->GetActiveCamera();
     camera->Zoom(view.Zoom);
     double focal[3], position[3];
@@ -302,7 +310,7 @@ TEST(SplatMapperStability, DrawnRectangleShowsTheWholeImage)
     position[0] += view.Pan;
     camera->SetFocalPoint(focal);
     camera->SetPosition(position);
-    camera->SetClippingRange(std::min(0.5, view.Distance / 2), 1000);
+    camera->SetClippingRange(std::min(0.5, distance / 2), 1000);
     const auto image = scene.Render();
     ASSERT_TRUE(AllFinite(image));
     ASSERT_GT(Coverage(image), 0.0) << view.Distance;
