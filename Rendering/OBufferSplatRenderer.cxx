@@ -20,13 +20,11 @@ namespace obuffer
 namespace
 {
 using Vec4 = std::array<double, 4>;
-/// Four floats in one SSE register (GCC/Clang vector extension): a sample's clip coordinates.
-/// Per-sample warping adds small table entries to a row origin computed in double, so float
-/// loses nothing that matters on screen even for grids far from the world origin.
+
 /// The functions of the frame's inner loops are compiled twice, for x86-64-v3 (AVX2, FMA) and
 /// for the baseline x86-64, and the loader picks the one the CPU runs (GCC's function
 /// multiversioning; the callees they inline come in both forms, the others stay baseline):
-/// frames 8-9 % faster in the rendering benchmark's case 6 on an AMD EPYC, and the library
+/// volume frames 6-9 % faster in the rendering benchmark on an AMD EPYC, and the library
 /// still runs on any x86-64. The sanitizer build compiles the baseline only, so that between
 /// them CI's two builds run both forms on a CPU that has AVX2.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) &&                          \
@@ -36,6 +34,9 @@ using Vec4 = std::array<double, 4>;
 #define OBUFFER_SPLAT_HOT
 #endif
 
+/// Four floats in one SSE register (GCC/Clang vector extension): a sample's clip coordinates.
+/// Per-sample warping adds small table entries to a row origin computed in double, so float
+/// loses nothing that matters on screen even for grids far from the world origin.
 typedef float Float4 __attribute__((vector_size(16)));
 typedef int Int4 __attribute__((vector_size(16)));
 inline Float4 ToFloat4(const Vec4& v)

@@ -36,6 +36,8 @@
  *   cover the volume's without holes or overlaps at any zoom (a cell's image is cut 64 pixels
  *   from its sample, which only the cells right at the eye reach).
  * - The depth buffer of the opaque geometry already drawn is respected per pixel.
+ * - The frame's inner loops come in an x86-64-v3 (AVX2, FMA) and a baseline form; the CPU's
+ *   is picked when the library is loaded.
  * - Threads work on horizontal strips of the image (one per thread, bounds at equal shares of
  *   the estimated work), each compositing every brick that covers it in the same order, so
  *   the image does not depend on the number of threads.
