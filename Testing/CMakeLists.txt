@@ -8,6 +8,8 @@ include(GoogleTest)
 
 set(OBUFFER_BASELINE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/Data/Baseline")
 set(OBUFFER_TEMP_DIR "${CMAKE_BINARY_DIR}/Testing/Temporary")
+# Cxx/OBufferTestUtilities.h, shared by the GoogleTest programs of every folder.
+set(OBUFFER_TEST_UTILITIES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/Cxx")
 file(MAKE_DIRECTORY "${OBUFFER_TEMP_DIR}")
 
 # obuffer_add_gtest(<name> SOURCES ... [LIBRARIES ...] [LABELS ...])
@@ -15,6 +17,7 @@ function (obuffer_add_gtest name)
   cmake_parse_arguments(arg "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
   add_executable(${name} ${arg_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${arg_LIBRARIES})
+  target_include_directories(${name} PRIVATE "${OBUFFER_TEST_UTILITIES_DIR}")
   # Object factories (OpenGL render windows, ...) of the VTK modules the test links.
   vtk_module_autoinit(TARGETS ${name} MODULES ${arg_LIBRARIES})
   target_compile_definitions(${name} PRIVATE

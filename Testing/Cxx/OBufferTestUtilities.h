@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace obuffer_test
 {
@@ -58,6 +59,19 @@ public:
   std::string LastError;
   std::string AllErrors;
   std::string LastWarning;
+};
+
+/// Records the values of the progress events of the objects it observes, in order.
+class ProgressRecorder : public vtkCommand
+{
+public:
+  static ProgressRecorder* New() { return new ProgressRecorder; }
+  void Execute(vtkObject*, unsigned long, void* data) override
+  {
+    this->Values.push_back(*static_cast<const double*>(data));
+  }
+  void Watch(vtkObject* object) { object->AddObserver(vtkCommand::ProgressEvent, this); }
+  std::vector<double> Values;
 };
 
 /// Bit-exact equality of two O-buffers (NaN equals NaN): grid, every point array, the brick

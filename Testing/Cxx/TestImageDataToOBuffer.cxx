@@ -9,7 +9,6 @@
 // from VTK's locators and vtkOBufferErrorMetrics.
 #include "OBufferGrid.h"
 #include "OBufferTestUtilities.h"
-#include "vtkCallbackCommand.h"
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkCommand.h"
@@ -881,14 +880,10 @@ TEST(ImageDataToOBuffer, Progress)
   vtkNew<vtkImageDataToOBuffer> filter;
   filter->SetInputData(tooth);
   filter->SetScalarRange(100, 255);
-  std::vector<double> progress;
-  vtkNew<vtkCallbackCommand> callback;
-  callback->SetClientData(&progress);
-  callback->SetCallback([](vtkObject*, unsigned long, void* client, void* data) {
-    static_cast<std::vector<double>*>(client)->push_back(*static_cast<double*>(data));
-  });
-  filter->AddObserver(vtkCommand::ProgressEvent, callback);
+  vtkNew<obuffer_test::ProgressRecorder> recorder;
+  recorder->Watch(filter);
   filter->Update();
+  const std::vector<double>& progress = recorder->Values;
   ASSERT_GE(progress.size(), 5u);
   EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end()));
   EXPECT_EQ(progress.back(), 1.0);

@@ -7,10 +7,9 @@
 // recomputing the CRCs (OBufferFileEditing.h), sections located by walking their headers, so
 // that the tests follow changes of the payload encoding that keep the documented layout.
 #include "OBufferFileEditing.h"
+#include "OBufferTestUtilities.h"
 #include "OBufferFileTestData.h"
 #include "vtkAbstractArray.h"
-#include "vtkCallbackCommand.h"
-#include "vtkCommand.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkPLYReader.h"
@@ -306,14 +305,6 @@ TEST(OBufferFiles, WriterAndReaderReportProgress)
   convert->SetResolution(128);
   convert->SetBitsPerAxis(8);
   convert->Update();
-  auto record = [](vtkAlgorithm* algorithm, std::vector<double>& progress) {
-    vtkNew<vtkCallbackCommand> callback;
-    callback->SetClientData(&progress);
-    callback->SetCallback([](vtkObject*, unsigned long, void* client, void* data) {
-      static_cast<std::vector<double>*>(client)->push_back(*static_cast<double*>(data));
-    });
-    algorithm->AddObserver(vtkCommand::ProgressEvent, callback);
-  };
   auto check = [](const std::vector<double>& progress) {
     EXPECT_GE(progress.size(), 4u);
     EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end()));
@@ -331,22 +322,22 @@ TEST(OBufferFiles, WriterAndReaderReportProgress)
       values->Fill(a);
       ob->GetPointData()->AddArray(values);
     }
-    std::vector<double> written, read;
+    vtkNew<obuffer_test::ProgressRecorder> written, read;
     vtkNew<vtkOBufferWriter> writer;
     writer->SetInputData(ob);
     writer->WriteToOutputStringOn();
-    record(writer, written);
+    written->Watch(writer);
     EXPECT_EQ(writer->Write(), 1);
     vtkNew<vtkOBufferReader> reader;
     reader->ReadFromInputStringOn();
     reader->SetInputString(writer->GetOutputString());
-    record(reader, read);
+    read->Watch(reader);
     reader->Update();
     EXPECT_STREQ(reader->GetLastError(), "");
     EXPECT_EQ(reader->GetOBufferOutput()->GetNumberOfSamples(), ob->GetNumberOfSamples());
-    check(written);
-    check(read);
-    return read.size();
+    check(written->Values);
+    check(read->Values);
+    return read->Values.size();
   };
   EXPECT_EQ(readerEvents(3), readerEvents(0) + 3);
 }
