@@ -289,18 +289,15 @@ TEST(SplatMapperStability, DrawnRectangleShowsTheWholeImage)
   struct Camera
   {
     double Distance, Zoom, Pan;
+    bool MaximumIntensity; // cells' images, not footprints, reach the pixels
   };
-  for (const Camera& view : { Camera{ 400.0, 1.0, 60.0 }, Camera{ 120.0, 1.0, 0.0 },
-         Camera{ 120.0, 3.0, 10.0 }, Camera{ 1.0, 1.0, 0.0 }, Camera{ -400.0, 1.0, 60.0 } })
+  for (const Camera& view : { Camera{ 400.0, 1.0, 60.0, false }, Camera{ 120.0, 1.0, 0.0, false },
+         Camera{ 120.0, 3.0, 10.0, false }, Camera{ 1.0, 1.0, 0.0, false },
+         Camera{ 400.0, 1.0, 60.0, true } })
   {
-    // The last view again from afar, with maximum intensity projection (its cells' images,
-    // not footprints, reach the pixels).
-    if (view.Distance < 0)
-    {
-      scene.Mapper->SetBlendModeToMaximumIntensity();
-    }
-    const double distance = std::fabs(view.Distance);
-    scene.View(d, distance);
+    scene.Mapper->SetBlendMode(view.MaximumIntensity ? vtkVolumeMapper::MAXIMUM_INTENSITY_BLEND
+                                                     : vtkVolumeMapper::COMPOSITE_BLEND);
+    scene.View(d, view.Distance);
     vtkCamera* camera = scene.Renderer->GetActiveCamera();
     camera->Zoom(view.Zoom);
     double focal[3], position[3];
@@ -310,7 +307,7 @@ TEST(SplatMapperStability, DrawnRectangleShowsTheWholeImage)
     position[0] += view.Pan;
     camera->SetFocalPoint(focal);
     camera->SetPosition(position);
-    camera->SetClippingRange(std::min(0.5, distance / 2), 1000);
+    camera->SetClippingRange(std::min(0.5, view.Distance / 2), 1000);
     const auto image = scene.Render();
     ASSERT_TRUE(AllFinite(image));
     ASSERT_GT(Coverage(image), 0.0) << view.Distance;
@@ -342,7 +339,8 @@ TEST(SplatMapperStability, DrawnRectangleShowsTheWholeImage)
         }
       }
     }
-    EXPECT_LE(worst, 2) << "distance " << view.Distance << ", zoom " << view.Zoom;
+    EXPECT_LE(worst, 2) << "distance " << view.Distance << ", zoom " << view.Zoom
+                        << (view.MaximumIntensity ? ", maximum intensity" : "");
   }
 }
 
