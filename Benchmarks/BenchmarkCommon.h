@@ -414,6 +414,7 @@ public:
     this->BeginObject(key);
     this->Value("median_s", t.Median());
     this->Value("min_s", t.Min());
+    this->Value("max_s", t.Max());
     this->Value("runs_s", t.Seconds);
     return this->EndObject();
   }

@@ -128,16 +128,6 @@ using obench::SplitList;
 using obench::Timing;
 using obench::WallSeconds;
 
-void WriteTiming(Json& json, const std::string& key, const Timing& t)
-{
-  json.BeginObject(key);
-  json.Value("median_s", t.Median());
-  json.Value("min_s", t.Min());
-  json.Value("max_s", t.Max());
-  json.Value("runs_s", t.Seconds);
-  json.EndObject();
-}
-
 // ---------------------------------------------------------------------------------------------
 // Meshes.
 
@@ -430,9 +420,9 @@ void MeasureAndDescribe(Json& json, std::vector<Method>& methods, int runs)
   {
     json.BeginObject();
     json.Value("method", m.Name);
-    WriteTiming(json, "time", m.Wall);
-    WriteTiming(json, "cpu_time", m.Cpu);
-    WriteTiming(json, "system_time", m.System);
+    json.Value("time", m.Wall);
+    json.Value("cpu_time", m.Cpu);
+    json.Value("system_time", m.System);
     json.Value("minor_faults", m.MinorFaults);
     if (m.Failure.empty())
     {
