@@ -2,6 +2,7 @@
 #include "vtkOBufferVolumeMapper.h"
 
 #include "OBufferBulkAllocator.h"
+#include "OBufferImageDisplay.h"
 #include "OBufferSplatRenderer.h"
 #include "vtkCoarsenOBuffer.h"
 #include "vtkCamera.h"
@@ -15,7 +16,6 @@
 #include "vtkMatrix4x4.h"
 #include "vtkOBuffer.h"
 #include "vtkObjectFactory.h"
-#include "vtkOpenGLRayCastImageDisplayHelper.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
 #include "vtkPropCollection.h"
@@ -152,10 +152,9 @@ struct vtkOBufferVolumeMapper::Internals
   std::vector<std::unique_ptr<Level>> Levels;
 
   std::vector<float> Image;
-  std::vector<unsigned short> Display;
   std::vector<float> Depth;
   int ImageSize[2] = { 0, 0 };
-  vtkNew<vtkOpenGLRayCastImageDisplayHelper> Helper;
+  obuffer::ImageDisplay Display;
 };
 
 vtkOBufferVolumeMapper::vtkOBufferVolumeMapper()
@@ -163,7 +162,6 @@ vtkOBufferVolumeMapper::vtkOBufferVolumeMapper()
 {
   this->SetSourceArrayName("SourceId");
   this->SetGradientMagnitudeArrayName("GradientMagnitude");
-  this->Internal->Helper->PreMultipliedColorsOn();
 }
 
 vtkOBufferVolumeMapper::~vtkOBufferVolumeMapper()
@@ -927,39 +925,24 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   this->LastSamplesSplatted = stats.SamplesSplatted;
   this->LastStripHandovers = stats.Handovers;
 
-  // Premultiplied 16-bit RGBA over whatever is drawn, in front of it (the depth test was done
-  // per sample against the depth buffer). Only the rectangle the splats can have touched is
-  // converted and drawn: the pixels outside it are transparent and would add nothing.
+  // Premultiplied RGBA over whatever is drawn, in front of it (the depth test was done per
+  // sample against the depth buffer), each pixel where it was rendered. Only the rectangle the
+  // splats can have touched is drawn: the pixels outside it are transparent and would add
+  // nothing.
   const int* drawn = stats.Drawn;
-  const int used[2] = { drawn[2] - drawn[0] + 1, drawn[3] - drawn[1] + 1 };
-  if (used[0] <= 0 || used[1] <= 0)
+  if (drawn[2] < drawn[0] || drawn[3] < drawn[1])
   {
     return;
   }
-  in.Display.resize(static_cast<size_t>(4) * used[0] * used[1]);
-  vtkSMPTools::For(0, used[1], [&](vtkIdType b, vtkIdType e) {
-    for (vtkIdType y = b; y < e; ++y)
-    {
-      const float* from =
-        in.Image.data() + 4 * ((drawn[1] + y) * static_cast<std::int64_t>(width) + drawn[0]);
-      unsigned short* to = in.Display.data() + 4 * y * static_cast<std::int64_t>(used[0]);
-      for (int i = 0; i < 4 * used[0]; ++i)
-      {
-        to[i] =
-          static_cast<unsigned short>(std::max(0.0f, std::min(1.0f, from[i])) * 65535.0f + 0.5f);
-      }
-    }
-  });
-  int size[2] = { used[0], used[1] };
-  int viewport[2] = { width, height };
-  int origin[2] = { drawn[0], drawn[1] };
-  in.Helper->RenderTexture(
-    volume, renderer, size, viewport, size, origin, 0.001f, in.Display.data());
+  if (!in.Display.Draw(renderer, in.Image.data(), in.ImageSize, drawn))
+  {
+    vtkErrorMacro("Could not draw the splatted image: no OpenGL texture or shader.");
+  }
 }
 
 void vtkOBufferVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
 {
-  this->Internal->Helper->ReleaseGraphicsResources(window);
+  this->Internal->Display.ReleaseGraphicsResources(window);
 }
 
 void vtkOBufferVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)

@@ -34,8 +34,9 @@
  * inside the volume included. The four switches below are
  * all on by default; each can be turned off to measure what it saves. The work is threaded with
  * vtkSMPTools; the image does not depend on the number of threads. The image goes to the
- * window as a premultiplied 16-bit texture over the rectangle the splats can have touched
- * (VTK's ray-cast image display helper), drawn over what is there.
+ * window as a premultiplied float texture over the rectangle the splats can have touched, each
+ * pixel onto the pixel it was rendered and depth-tested for (OBufferImageDisplay.h), drawn
+ * over what is there.
  *
  * The algorithm is described in OBufferSplatRenderer.h.
  */

@@ -212,7 +212,7 @@ TEST(SplatMapperReferences, TranslucentSurfaceInsideCt)
   AddSplats(ours.Renderer, merge->GetOutput(), property, { 1 });
   ours.Camera(bounds);
   Compare(ours, expected, "SplatCtTranslucentSurface",
-    "(c) against the GPU ray caster with depth peeling", 24.0);
+    "(c) against the GPU ray caster with depth peeling", 25.5);
 }
 
 // (d) The cranium with its bone (opaque) and skin (translucent) iso-surfaces merged.
@@ -246,9 +246,9 @@ TEST(SplatMapperReferences, CraniumWithBoneAndSkin)
   merge->Update();
   AddSplats(ours.Renderer, merge->GetOutput(), property, { 1, 2 });
   ours.Camera(bounds);
-  // 23.0 dB here: the bone and skin caps of the cut CT slab coincide and z-fight.
+  // 23.4 dB here: the bone and skin caps of the cut CT slab coincide and z-fight.
   Compare(ours, expected, "SplatCraniumBoneSkin",
-    "(d) against the GPU ray caster with depth peeling", 22.0);
+    "(d) against the GPU ray caster with depth peeling", 22.5);
 }
 
 // (e) Maximum intensity projection of the whole CT (air kept: a maximum may be a transparent
@@ -274,8 +274,8 @@ TEST(SplatMapperReferences, MaximumIntensityAgainstFixedPoint)
   auto mapper = AddSplats(ours.Renderer, convert->GetOutput(), property, {});
   mapper->SetBlendModeToMaximumIntensity();
   ours.Camera(bounds);
-  // 29.2 dB here (29.1 dB against FixedPoint with nearest-neighbour interpolation, which ours
-  // is: the largest scalar of the cells a pixel's ray crosses).
+  // 29.7 dB here (FixedPoint with nearest-neighbour interpolation is what ours is: the largest
+  // scalar of the cells a pixel's ray crosses).
   Compare(ours, expected, "SplatCtMaximumIntensity", "(e) against FixedPoint's MIP", 28.0);
   EXPECT_EQ(mapper->GetLastLevel(), 0);
   // The skips leave out bricks whose scalars can only leave pixels transparent (the air) and

@@ -275,12 +275,12 @@ TEST(SplatMapperStability, CameraInsideZoomAndParallel)
   EXPECT_GT(Coverage(parallel), 0.05);
 }
 
-// The mapper draws only the rectangle its splats can touch: what the window shows, over a black
-// background, is the mapper's image wherever the image has anything and black elsewhere, for the
-// ball small and off-centre, filling the window, cut by its edges, from inside it, and small
-// with maximum intensity projection. (The display helper's texture filtering may move a value
-// by up to half a pixel: each pixel is compared with the range of the image's values around
-// it.)
+// The mapper draws only the rectangle its splats can touch, each pixel where it was rendered:
+// what the window shows, over a black background, is the mapper's image rounded to 8 bits
+// (within one level), pixel for pixel, for the ball small and off-centre, filling the window,
+// cut by its edges, from inside it, and small with maximum intensity projection. (VTK's
+// display helper, which resampled the image a texel short of its rectangle, failed every view
+// by 2 to 10 levels; a rectangle 4 pixels short fails two views, by 4 and 93.)
 TEST(SplatMapperStability, DrawnRectangleShowsTheWholeImage)
 {
   auto ob = Ball();
@@ -316,30 +316,16 @@ TEST(SplatMapperStability, DrawnRectangleShowsTheWholeImage)
     ASSERT_EQ(pixels->GetNumberOfValues(), 4 * 160 * 160);
     const unsigned char* shown = pixels->GetPointer(0);
     int worst = 0;
-    for (int y = 0; y < 160; ++y)
+    for (int i = 0; i < 160 * 160; ++i)
     {
-      for (int x = 0; x < 160; ++x)
+      for (int c = 0; c < 3; ++c)
       {
-        for (int c = 0; c < 3; ++c)
-        {
-          float lo = 1.0f, hi = 0.0f;
-          for (int v = std::max(0, y - 1); v <= std::min(159, y + 1); ++v)
-          {
-            for (int u = std::max(0, x - 1); u <= std::min(159, x + 1); ++u)
-            {
-              const float value = image[4 * (160 * v + u) + c];
-              lo = std::min(lo, value);
-              hi = std::max(hi, value);
-            }
-          }
-          const int value = shown[4 * (160 * y + x) + c];
-          const int below = static_cast<int>(std::floor(lo * 255.0f)) - value;
-          const int above = value - static_cast<int>(std::ceil(hi * 255.0f));
-          worst = std::max({ worst, below, above });
-        }
+        const float value = std::max(0.0f, std::min(1.0f, image[4 * i + c]));
+        const int expected = static_cast<int>(value * 255.0f + 0.5f);
+        worst = std::max(worst, std::abs(shown[4 * i + c] - expected));
       }
     }
-    EXPECT_LE(worst, 2) << "distance " << view.Distance << ", zoom " << view.Zoom
+    EXPECT_LE(worst, 1) << "distance " << view.Distance << ", zoom " << view.Zoom
                         << (view.MaximumIntensity ? ", maximum intensity" : "");
   }
 }
