@@ -73,6 +73,10 @@ target_link_libraries(BenchmarkHybridRendering PRIVATE
   VTK::FiltersModeling VTK::IOGeometry VTK::IOImage VTK::IOXML VTK::RenderingCore
   VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2
   VTK::InteractionStyle)
+# The factory overrides of the OpenGL modules (render window, FixedPoint's display helper, the
+# GPU ray caster) are this program's to register, as in any VTK program.
+vtk_module_autoinit(TARGETS BenchmarkHybridRendering MODULES
+  VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle)
 target_include_directories(BenchmarkHybridRendering PRIVATE "${obuffer_source_dir}/Testing/Cxx")
 target_compile_definitions(BenchmarkHybridRendering PRIVATE
   "OBUFFER_DATA_DIR=\"${OBUFFER_DATA_DIR}\"")

@@ -8,10 +8,12 @@
 #include "vtkOpenGLState.h"
 #include "vtkOpenGLVertexArrayObject.h"
 #include "vtkRenderer.h"
+#include "vtkSMPTools.h"
 #include "vtkShaderProgram.h"
 #include "vtkTextureObject.h"
 #include "vtk_glew.h"
 
+#include <algorithm>
 #include <cstdint>
 
 namespace obuffer
@@ -39,7 +41,7 @@ const char* const FragmentShader =
   "{\n"
   "  ivec2 size = textureSize(source, 0);\n"
   "  ivec2 texel = clamp(ivec2(tcoordVC * vec2(size)), ivec2(0), size - 1);\n"
-  "  gl_FragData[0] = clamp(texelFetch(source, texel, 0), 0.0, 1.0);\n"
+  "  gl_FragData[0] = texelFetch(source, texel, 0);\n"
   "}\n";
 }
 
@@ -58,16 +60,31 @@ bool ImageDisplay::Draw(
   const int used[2] = { rect[2] - rect[0] + 1, rect[3] - rect[1] + 1 };
   vtkOpenGLState* state = window->GetState();
 
+  // The rectangle as 16-bit RGBA, clamped to [0, 1]: a float texture of the image's rows in
+  // place (GL_UNPACK_ROW_LENGTH) took Mesa's llvmpipe 2 ms more a frame to upload and draw
+  // than this conversion and its upload (case 1 of BenchmarkHybridRendering), and 16 bits
+  // round the image once more, far below the window's 8.
+  this->Pixels.resize(static_cast<size_t>(4) * used[0] * used[1]);
+  vtkSMPTools::For(0, used[1], [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType y = begin; y < end; ++y)
+    {
+      const float* from =
+        rgba + 4 * ((rect[1] + y) * static_cast<std::int64_t>(size[0]) + rect[0]);
+      unsigned short* to = this->Pixels.data() + 4 * y * static_cast<std::int64_t>(used[0]);
+      for (int i = 0; i < 4 * used[0]; ++i)
+      {
+        to[i] =
+          static_cast<unsigned short>(std::max(0.0f, std::min(1.0f, from[i])) * 65535.0f + 0.5f);
+      }
+    }
+  });
   this->Texture->SetContext(window);
   this->Texture->SetMinificationFilter(vtkTextureObject::Nearest);
   this->Texture->SetMagnificationFilter(vtkTextureObject::Nearest);
   this->Texture->SetWrapS(vtkTextureObject::ClampToEdge);
   this->Texture->SetWrapT(vtkTextureObject::ClampToEdge);
-  state->vtkglPixelStorei(GL_UNPACK_ROW_LENGTH, size[0]);
-  const bool uploaded = this->Texture->Create2DFromRaw(used[0], used[1], 4, VTK_FLOAT,
-    const_cast<float*>(rgba + 4 * (static_cast<std::int64_t>(rect[1]) * size[0] + rect[0])));
-  state->vtkglPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
-  if (!uploaded)
+  if (!this->Texture->Create2DFromRaw(
+        used[0], used[1], 4, VTK_UNSIGNED_SHORT, this->Pixels.data()))
   {
     return false;
   }

@@ -10,9 +10,8 @@
  * every pixel is resampled, shifted by up to half a pixel at the rectangle's edges, and no
  * longer sits where it was depth-tested against the opaque geometry. Here the texture is read
  * with texelFetch at the fragment's own pixel, so what the window shows is the renderer's
- * image, clamped to [0, 1] and blended "over" (one, one minus source alpha) in front of what
- * is drawn, without writing depth. The float image is uploaded as it is (GL_RGBA32F, the rows
- * read through GL_UNPACK_ROW_LENGTH), with no conversion pass on the CPU.
+ * image, clamped to [0, 1] and rounded to 16 bits, blended "over" (one, one minus source
+ * alpha) in front of what is drawn, without writing depth.
  *
  * Plain C++ over VTK's OpenGL objects (vtkTextureObject, vtkOpenGLHelper, the render window's
  * shader cache); not wrapped.
@@ -23,6 +22,7 @@
 #include "vtkNew.h"
 
 #include <memory>
+#include <vector>
 
 class vtkOpenGLHelper;
 class vtkRenderer;
@@ -48,6 +48,7 @@ public:
   void ReleaseGraphicsResources(vtkWindow* window);
 
 private:
+  std::vector<unsigned short> Pixels; // the rectangle, 16-bit RGBA
   vtkNew<vtkTextureObject> Texture;
   std::unique_ptr<vtkOpenGLHelper> Quad;
 };
