@@ -8,7 +8,8 @@
  * TestSplatMapperReferences), after one warm-up orbit, and reports the median and the minimum
  * frame time. A frame is vtkRenderWindow::Render() followed by WaitForCompletion(), so the GPU
  * ray caster's frames are finished when the clock stops. The image error of a method is the
- * PSNR of its first view against the case's reference (named in the JSON), RGB, 8 bits.
+ * PSNR of its first view against the case's reference (named in the JSON), RGB, 8 bits;
+ * --images DIR writes those first views as DIR/<case>_<method>.png.
  *
  * Cases (numbers as in the issue):
  *  1 ct:           the cranium CT alone (256x256x108 int16, air dropped by the opacity
@@ -55,6 +56,8 @@
 #include "vtkImageDataToOBuffer.h"
 #include "vtkOBufferToPolyData.h"
 #include "vtkOBufferVolumeMapper.h"
+#include "vtkPNGWriter.h"
+#include "vtkPointData.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointGaussianMapper.h"
 #include "vtkPolyDataToOBuffer.h"
@@ -365,9 +368,32 @@ struct Ours
 };
 } // namespace
 
+/// The first view of every method, the image its PSNR is of, as <case>_<method>.png in
+/// `directory` (which must exist).
+void WriteFirstViews(const std::vector<Case>& cases, const std::string& directory)
+{
+  for (const Case& c : cases)
+  {
+    for (const Timing& t : c.Methods)
+    {
+      if (!t.FirstView)
+      {
+        continue;
+      }
+      vtkNew<vtkImageData> image;
+      image->SetDimensions(Size, Size, 1);
+      image->GetPointData()->SetScalars(t.FirstView);
+      vtkNew<vtkPNGWriter> writer;
+      writer->SetInputData(image);
+      writer->SetFileName((directory + "/" + c.Name + "_" + t.Method + ".png").c_str());
+      writer->Write();
+    }
+  }
+}
+
 int main(int argc, char* argv[])
 {
-  std::string only;
+  std::string only, images;
   for (int i = 1; i < argc; ++i)
   {
     if (!std::strcmp(argv[i], "--views") && i + 1 < argc)
@@ -382,9 +408,14 @@ int main(int argc, char* argv[])
     {
       only = std::string(",") + argv[++i] + ",";
     }
+    else if (!std::strcmp(argv[i], "--images") && i + 1 < argc)
+    {
+      images = argv[++i];
+    }
     else
     {
-      std::cerr << "usage: " << argv[0] << " [--views n] [--size pixels] [--cases 1,2,...]\n";
+      std::cerr << "usage: " << argv[0]
+                << " [--views n] [--size pixels] [--cases 1,2,...] [--images directory]\n";
       return 2;
     }
   }
@@ -741,5 +772,9 @@ int main(int argc, char* argv[])
     std::cout << Json(cases[i]) << (i + 1 < cases.size() ? ",\n" : "\n");
   }
   std::cout << "  ]\n}\n";
+  if (!images.empty())
+  {
+    WriteFirstViews(cases, images);
+  }
   return 0;
 }
