@@ -275,10 +275,11 @@ TEST(SplatMapperStability, CameraInsideZoomAndParallel)
   EXPECT_GT(Coverage(parallel), 0.05);
 }
 
-// The mapper draws only the rectangle its splats can touch, each pixel where it was rendered:
-// what the window shows, over a black background, is the mapper's image rounded to 8 bits
-// (within one level), pixel for pixel, for the ball small and off-centre, filling the window,
-// cut by its edges, from inside it, and small with maximum intensity projection. (VTK's
+// The mapper draws only the rectangle its splats can touch, each pixel where it was rendered,
+// premultiplied "over" what is there: what the window shows is the mapper's image c over the
+// background b, c + (1 - alpha) b rounded to 8 bits (within one level), pixel for pixel, over
+// black and over a blue, for the ball small and off-centre, filling the window, cut by its
+// edges, from inside it, and small with maximum intensity projection. (VTK's
 // display helper, which resampled the image a texel short of its rectangle, failed every view
 // by 2 to 10 levels; a rectangle 4 pixels short fails two views, by 4 and 93.)
 TEST(SplatMapperStability, DrawnRectangleShowsTheWholeImage)
@@ -308,26 +309,35 @@ TEST(SplatMapperStability, DrawnRectangleShowsTheWholeImage)
     camera->SetFocalPoint(focal);
     camera->SetPosition(position);
     camera->SetClippingRange(std::min(0.5, view.Distance / 2), 1000);
-    const auto image = scene.Render();
-    ASSERT_TRUE(AllFinite(image));
-    ASSERT_GT(Coverage(image), 0.0) << view.Distance;
-    vtkNew<vtkUnsignedCharArray> pixels;
-    ASSERT_EQ(scene.Window->GetRGBACharPixelData(0, 0, 159, 159, 0, pixels), VTK_OK);
-    ASSERT_EQ(pixels->GetNumberOfValues(), 4 * 160 * 160);
-    const unsigned char* shown = pixels->GetPointer(0);
-    int worst = 0;
-    for (int i = 0; i < 160 * 160; ++i)
+    for (const double background : { 0.0, 1.0 })
     {
-      for (int c = 0; c < 3; ++c)
+      const double b[3] = { 0.2 * background, 0.4 * background, 0.6 * background };
+      scene.Renderer->SetBackground(b[0], b[1], b[2]);
+      const auto image = scene.Render();
+      ASSERT_TRUE(AllFinite(image));
+      ASSERT_GT(Coverage(image), 0.0) << view.Distance;
+      vtkNew<vtkUnsignedCharArray> pixels;
+      ASSERT_EQ(scene.Window->GetRGBACharPixelData(0, 0, 159, 159, 0, pixels), VTK_OK);
+      ASSERT_EQ(pixels->GetNumberOfValues(), 4 * 160 * 160);
+      const unsigned char* shown = pixels->GetPointer(0);
+      int worst = 0;
+      for (int i = 0; i < 160 * 160; ++i)
       {
-        const float value = std::max(0.0f, std::min(1.0f, image[4 * i + c]));
-        const int expected = static_cast<int>(value * 255.0f + 0.5f);
-        worst = std::max(worst, std::abs(shown[4 * i + c] - expected));
+        const float alpha = std::max(0.0f, std::min(1.0f, image[4 * i + 3]));
+        for (int c = 0; c < 3; ++c)
+        {
+          const float value = std::max(0.0f, std::min(1.0f, image[4 * i + c]));
+          const float over = value + (1.0f - alpha) * static_cast<float>(b[c]);
+          const int expected = static_cast<int>(std::min(1.0f, over) * 255.0f + 0.5f);
+          worst = std::max(worst, std::abs(shown[4 * i + c] - expected));
+        }
       }
+      EXPECT_LE(worst, 1) << "distance " << view.Distance << ", zoom " << view.Zoom
+                          << (view.MaximumIntensity ? ", maximum intensity" : "")
+                          << (background > 0.0 ? ", over blue" : ", over black");
     }
-    EXPECT_LE(worst, 1) << "distance " << view.Distance << ", zoom " << view.Zoom
-                        << (view.MaximumIntensity ? ", maximum intensity" : "");
   }
+  scene.Renderer->SetBackground(0, 0, 0);
 }
 
 // The same views with every sample a disk, opaque and translucent: at the near plane a disk is
