@@ -1470,8 +1470,8 @@
                             default_values="0.75">
         <DoubleRangeDomain name="range" min="0.25" max="4" />
         <Documentation>
-          Size of the Gaussian of a volume sample: its sigma is 0.6 times this, in projected
-          grid cells.
+          Size of the Gaussian of a volume sample: its sigma along each grid axis is 0.6 times
+          this times the spacing there (an ellipse on the image where cells are not cubes).
         </Documentation>
       </DoubleVectorProperty>
 

@@ -60,39 +60,32 @@ constexpr double Pi = 3.14159265358979323846;
 /// only, which cost 0.14 dB against FixedPoint and, opaque later, 5 % of the CT frame's time.
 const double GaussianMassInFootprint = std::pow(std::erf(std::sqrt(2.0)), 2);
 
-/// exp(-x/2) for x = d^2 / sigma^2 in [0, 4], tabulated (the footprint ends at 2 sigma).
-struct GaussianTable
+/// exp(-x/2) for x = d^2 / sigma^2 in [0, 4] (the footprint ends at 2 sigma), by a
+/// polynomial of degree 5 (Chebyshev fit, error under 4e-5; the table of 1024 entries it
+/// replaced was off by up to 2e-3, and no faster).
+struct GaussianRows1D
 {
-  static constexpr int Size = 1024;
-  float Value[Size + 2];
-  GaussianTable()
-  {
-    for (int i = 0; i <= Size; ++i)
-    {
-      Value[i] = static_cast<float>(std::exp(-0.5 * 4.0 * i / Size));
-    }
-    Value[Size + 1] = 0.0f;
-  }
   /// exp(-x/2) for x = (first + k - centre)^2 inverse, k in [0, n), into out[0, n rounded up
-  /// to 4), 0 past 2 sigma: the arithmetic four lanes at a time, the lookups one by one (SSE2
-  /// has no gather); 4 % faster frames on the CT than one lane at a time.
+  /// to 4), 0 past 2 sigma (and for NaN), four lanes at a time.
   void Row(int first, float centre, int n, float inverse, float* out) const
   {
-    const Int4 size = { Size, Size, Size, Size };
     for (int k = 0; k < n; k += 4)
     {
       const Int4 lane = Int4{ 0, 1, 2, 3 } + (first + k);
       const Float4 d = __builtin_convertvector(lane, Float4) - centre;
-      Int4 i = __builtin_convertvector(d * d * inverse * (Size / 4.0f), Int4);
-      i = ((i > size) | (i < 0)) ? size + 1 : i; // the entry past the end is 0 (NaN: INT_MIN)
-      for (int j = 0; j < 4; ++j)
-      {
-        out[k + j] = Value[i[j]];
-      }
+      const Float4 x = d * d * inverse;
+      Float4 p = Float4{ 0, 0, 0, 0 } - 9.954902607614568e-05f;
+      p = p * x + 0.001997907301140755f;
+      p = p * x - 0.01965860103952999f;
+      p = p * x + 0.12389110187783307f;
+      p = p * x - 0.49957308094389286f;
+      p = p * x + 0.9999604420232234f;
+      const Float4 value = x <= 4.0f ? p : Float4{ 0, 0, 0, 0 };
+      std::memcpy(out + k, &value, sizeof(value));
     }
   }
 };
-const GaussianTable Gauss;
+const GaussianRows1D Gauss;
 
 /// v in all four lanes.
 inline Float4 Broadcast(float v)
@@ -200,6 +193,29 @@ inline Int4 CeilToInt4(const Float4& x)
   return i - (x > __builtin_convertvector(i, Float4));
 }
 
+/// e^y, four lanes, y clamped to [-80, 80]: 2^n by the exponent bits times 2^f, f in [0, 1),
+/// by its Taylor polynomial of degree 6 (relative error under 2e-5). Written by hand: no
+/// vector exp is at hand for GCC's vector types without -ffast-math's libmvec.
+inline Float4 Exp4(Float4 y)
+{
+  y = y < -80.0f ? Float4{ -80, -80, -80, -80 } : y;
+  y = y > 80.0f ? Float4{ 80, 80, 80, 80 } : y;
+  const Float4 t = y * 1.44269504f; // log2(e)
+  const Int4 n = FloorToInt4(t);
+  const Float4 f = t - __builtin_convertvector(n, Float4);
+  Float4 p = Float4{ 0, 0, 0, 0 } + 1.5403530e-4f; // ln(2)^6 / 6!
+  p = p * f + 1.3333558e-3f;
+  p = p * f + 9.6181291e-3f;
+  p = p * f + 5.5504109e-2f;
+  p = p * f + 2.4022651e-1f;
+  p = p * f + 6.9314718e-1f;
+  p = p * f + 1.0f;
+  Float4 scale;
+  const Int4 bits = (n + 127) << 23;
+  std::memcpy(&scale, &bits, sizeof(scale));
+  return p * scale;
+}
+
 /// A splat's footprint in pixels: A dx^2 + 2 B dx dy + C dy^2 <= 1 about its centre.
 struct Ellipse
 {
@@ -287,11 +303,7 @@ public:
     this->CellPixels = static_cast<float>(std::max(sx, sy) * h);
     this->SurfaceCellPixels = std::max(sx, sy) * hmax;
     this->DiskPixels = static_cast<float>(opt.SurfaceFootprint * this->SurfaceCellPixels);
-    this->SigmaPerCell = static_cast<float>(0.6 * opt.VolumeFootprint);
-    this->InverseSigmaPerCell2 =
-      static_cast<float>(1.0 / std::pow(0.6 * opt.VolumeFootprint * std::max(sx, sy) * h, 2));
-    this->GaussianWeight = static_cast<float>(
-      1.0 / (2.0 * Pi * std::pow(0.6 * opt.VolumeFootprint, 2) * GaussianMassInFootprint));
+    this->ShapeVolumeFootprint(g, m, cam, 0.6 * opt.VolumeFootprint);
     this->HalfWidth = 0.5f * static_cast<float>(cam.Width);
     this->HalfHeight = 0.5f * static_cast<float>(cam.Height);
     // Surface layers (CompositeDisk): distance along the view is measured by clip w (perspective)
@@ -344,6 +356,50 @@ public:
   }
 
   /// Cull, order and bound the bricks of this frame.
+  /**
+   * The volume samples' footprint at w = 1 (VolumeShape): the image of an ellipsoidal
+   * Gaussian whose sigma along each grid axis is `sigmaPerSpacing` times the spacing there,
+   * E = J diag(sigma_a^2) J^T with J the pixels per world unit along the image's axes (the
+   * clip matrix's x and y rows; E scales with 1/w^2). An isotropic kernel of the cube root of
+   * the cell's volume, as before, left the slices of a CT with 1.5 x its in-plane spacing
+   * (the cranium) a third of a slice wide, which showed them as rings where a surface crosses
+   * them (PSNR against FixedPoint 29.7 dB before, see Benchmarks/HISTORY.md). The weight
+   * keeps a layer of samples summing to one: cell^2 over the footprint's integral, with cell^2
+   * the image of the cube root of the cell's volume squared, so the mapper's opacity for that
+   * length stays right. As separable rows: q = (dx - shear dy)^2 / (E_xx - E_xy^2 / E_yy) +
+   * dy^2 / E_yy, shear = E_xy / E_yy, each row a 1D Gaussian centred at sx + shear dy, cut at
+   * 2 sigma per factor (GaussianMassInFootprint, as for the isotropic kernel: a shear keeps
+   * the mass).
+   */
+  void ShapeVolumeFootprint(const Grid& g, const double* m, const SplatCamera& cam,
+    double sigmaPerSpacing)
+  {
+    double xx = 0.0, xy = 0.0, yy = 0.0;
+    for (int a = 0; a < g.Dimension; ++a)
+    {
+      const double s = sigmaPerSpacing * g.Spacing[a];
+      const double jx = m[a] * 0.5 * cam.Width, jy = m[4 + a] * 0.5 * cam.Height;
+      xx += s * s * jx * jx;
+      xy += s * s * jx * jy;
+      yy += s * s * jy * jy;
+    }
+    const double det = std::max(1e-300, xx * yy - xy * xy);
+    yy = std::max(1e-300, yy);
+    const double rowVariance = std::max(1e-300, det / yy); // of dx - shear dy
+    VolumeShape& v = this->Volume;
+    v.InverseY = static_cast<float>(1.0 / yy);
+    v.InverseX = static_cast<float>(1.0 / rowVariance);
+    // A shear moving the rows by under 1/1000 pixel across the largest footprint is none.
+    v.Shear = std::fabs(xy / yy) * 64.0 < 1e-3 ? 0.0f : static_cast<float>(xy / yy);
+    v.HalfRow = static_cast<float>(2.0 * std::sqrt(rowVariance));
+    v.RadiusY = static_cast<float>(2.0 * std::sqrt(yy));
+    v.RadiusX = v.HalfRow + std::fabs(v.Shear) * v.RadiusY;
+    v.SmallestVariance =
+      static_cast<float>(0.5 * (xx + yy) - std::sqrt(0.25 * (xx - yy) * (xx - yy) + xy * xy));
+    v.Weight = static_cast<float>(this->CellPixels * this->CellPixels /
+      (2.0 * Pi * std::sqrt(det) * GaussianMassInFootprint));
+  }
+
   void PrepareBricks(SplatStatistics& stats)
   {
     const Grid& g = this->In.BaseGrid;
@@ -1131,10 +1187,11 @@ public:
     return false;
   }
 
-  /// Footprint radii in pixels at 1/w = inv: a surface disk, and a Gaussian of that sigma
-  /// (cut at 2 sigma, sigma held at half a pixel at least).
+  /// Footprint radii in pixels at 1/w = inv: a surface disk, and the half box of a volume
+  /// sample's Gaussian (cut at 2 sigma, at least one pixel: sigma held at half a pixel, at
+  /// most 31: the pixel loop's rows are 64 long).
   float DiskRadius(float inv) const { return std::max(0.5f, this->DiskPixels * inv); }
-  static float GaussianRadius(float sigma) { return std::min(31.0f, 2.0f * std::max(0.5f, sigma)); }
+  static float GaussianRadius(float r) { return std::min(31.0f, std::max(1.0f, r)); }
 
   /// The largest footprint radius (pixels) of any sample at 1/w = inv.
   float MaximumRadius(float inv) const
@@ -1145,7 +1202,7 @@ public:
       ? static_cast<float>(this->SurfaceCellPixels) * inv
       : 0.0f;
     return std::max({ this->DiskRadius(inv), cell,
-      GaussianRadius(this->SigmaPerCell * this->CellPixels * inv) });
+      GaussianRadius(std::max(this->Volume.RadiusX, this->Volume.RadiusY) * inv) });
   }
 
   /// Warp a batch of samples of brick `fb` to clip coordinates and the screen. The samples
@@ -1283,13 +1340,13 @@ public:
   /// the high ends, all four in one register (this runs for every sample warped). The
   /// coordinates are first clamped to one pixel outside the clip rectangle, which changes no
   /// result and keeps the conversion to int in range.
-  Int4 FootprintBox(float sx, float sy, float radius, int y0, int y1) const
+  Int4 FootprintBox(float sx, float sy, float rx, float ry, int y0, int y1) const
   {
     const float w = static_cast<float>(this->Cam.Width);
     const Float4 lo = { -1.0f, static_cast<float>(y0) - 1.0f, -1.0f,
       static_cast<float>(y0) - 1.0f };
     const Float4 hi = { w, static_cast<float>(y1), w, static_cast<float>(y1) };
-    Float4 v = Float4{ sx, sy, sx, sy } + Float4{ -radius, -radius, radius, radius };
+    Float4 v = Float4{ sx, sy, sx, sy } + Float4{ -rx, -ry, rx, ry };
     v = v < lo ? lo : v;
     v = v > hi ? hi : v;
     Int4 box = __builtin_shufflevector(CeilToInt4(v), FloorToInt4(v), 0, 1, 6, 7);
@@ -1315,34 +1372,35 @@ public:
     // record, which the samples that the occlusion test below rejects then leave unread: most
     // of an opaque surface's, and half of the CT's in case 1 (paired, 1.6-2.0 % faster frames).
     bool surface = this->SurfacesOnly;
-    float radius, inverseSigma2 = 1.0f, normalization = 1.0f;
+    float rx, ry;
+    GaussianRows rows;
     if (!this->SurfacesOnly && !this->VolumesOnly)
     {
       surface = this->In.Materials[this->In.Samples[i].Material].Surface;
     }
     if (surface)
     {
-      radius = this->DiskRadius(inv);
+      rx = ry = this->DiskRadius(inv);
+    }
+    else if (this->Volume.SmallestVariance * (inv * inv) >= 0.25f)
+    {
+      // Every sigma of the footprint at least half a pixel: its shape (ShapeVolumeFootprint).
+      const VolumeShape& v = this->Volume;
+      const float w2 = c[3] * c[3];
+      rx = GaussianRadius(v.RadiusX * inv);
+      ry = GaussianRadius(v.RadiusY * inv);
+      rows = { v.InverseX * w2, v.InverseY * w2, v.Shear, v.HalfRow * inv,
+        std::min(1.0f, v.Weight) };
     }
     else
     {
-      // Normalized over the projected cell, so a layer of samples sums to one: the weight is
-      // cell^2 over the footprint's integral, a constant unless sigma is held at half a pixel.
-      const float cell = this->CellPixels * inv; // projected cell size, pixels
-      const float sigma = this->SigmaPerCell * cell;
-      radius = GaussianRadius(sigma);
-      if (sigma >= 0.5f)
-      {
-        inverseSigma2 = this->InverseSigmaPerCell2 * (c[3] * c[3]);
-        normalization = std::min(1.0f, this->GaussianWeight);
-      }
-      else
-      {
-        inverseSigma2 = 4.0f;
-        normalization = std::min(1.0f, cell * cell * this->HeldSigmaWeight);
-      }
+      // Smaller: sigma held at half a pixel, round (the image cannot show a finer shape), the
+      // weight still cell^2 over the footprint's integral.
+      const float cell = this->CellPixels * inv;
+      rx = ry = 1.0f;
+      rows = { 4.0f, 4.0f, 0.0f, 1.0f, std::min(1.0f, cell * cell * this->HeldSigmaWeight) };
     }
-    const Int4 box = this->FootprintBox(sx, sy, radius, y0, y1);
+    const Int4 box = this->FootprintBox(sx, sy, rx, ry, y0, y1);
     const int px0 = box[0], py0 = box[1], px1 = box[2], py1 = box[3];
     if (py0 > py1 || px0 > px1)
     {
@@ -1412,6 +1470,7 @@ public:
       // axis, along the normal's image, is cos(angle to the view) times the radius: at a
       // silhouette the splats do not spill past the surface's outline.
       Ellipse e;
+      const double radius = rx; // a disk's: rx = ry
       e.A = e.C = 1.0 / (radius * radius);
       if (n && radius > 1.5) // a splat of a pixel or two has no shape to speak of
       {
@@ -1438,7 +1497,7 @@ public:
     else
     {
       this->CompositeGaussian(
-        sx, sy, inverseSigma2, normalization, px0, px1, py0, py1, depth, alpha, colour(), strip);
+        sx, sy, rows, px0, px1, py0, py1, depth, alpha, colour(), strip);
     }
     return true;
   }
@@ -1499,7 +1558,7 @@ public:
     }
     const float sx = screen[0], sy = screen[1], depth = screen[2];
     const Int4 box =
-      this->FootprintBox(sx, sy, std::min(64.0f, std::max(reachX, reachY)), y0, y1);
+      this->FootprintBox(sx, sy, std::min(64.0f, reachX), std::min(64.0f, reachY), y0, y1);
     if (box[1] > box[3] || box[0] > box[2])
     {
       return false;
@@ -1616,52 +1675,111 @@ public:
     return p[3] >= this->Threshold;
   }
 
-  /// A Gaussian footprint: separable, so one exp table lookup per row and per column.
-  void CompositeGaussian(float sx, float sy, float inverseSigma2, float normalization, int px0,
-    int px1, int py0, int py1, float depth, float alpha, const Float4& rgb1,
-    StripState& strip) const
+  /// A volume sample's Gaussian footprint as rows (VolumeShape): per pixel of row dy and
+  /// column dx, Weight exp(-((dx - Shear dy)^2 InverseX + dy^2 InverseY) / 2), the row factor
+  /// cut at HalfRow from its centre.
+  struct GaussianRows
+  {
+    float InverseX = 4.0f, InverseY = 4.0f, Shear = 0.0f, HalfRow = 1.0f, Weight = 1.0f;
+  };
+
+  /// A Gaussian footprint: one exp table lookup per row and per column (per row again for a
+  /// sheared one).
+  void CompositeGaussian(float sx, float sy, const GaussianRows& rows, int px0, int px1,
+    int py0, int py1, float depth, float alpha, const Float4& rgb1, StripState& strip) const
   {
     if (this->Cam.Depth)
     {
       this->CompositeGaussianRows<true>(
-        sx, sy, inverseSigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
+        sx, sy, rows, px0, px1, py0, py1, depth, alpha, rgb1, strip);
     }
     else
     {
       this->CompositeGaussianRows<false>(
-        sx, sy, inverseSigma2, normalization, px0, px1, py0, py1, depth, alpha, rgb1, strip);
+        sx, sy, rows, px0, px1, py0, py1, depth, alpha, rgb1, strip);
     }
   }
 
-  /// The pixel loop, without the depth test when no opaque geometry is drawn.
+  /// The pixel loop, without the depth test when no opaque geometry is drawn. Unsheared, the
+  /// column factor is one row of weights for every row. Sheared, each row's factor is a
+  /// Gaussian centred at its own x and cut at HalfRow from it; its weights come by
+  /// recurrence, g(k + 1) = g(k) rho(k), rho(k + 1) = rho(k) exp(-InverseX), from each row's
+  /// first g and rho, four rows at a time (Exp4). Case 1 of BenchmarkHybridRendering took
+  /// 45 ms a frame with a row of weights from the polynomial per pixel row, 42 ms with all
+  /// rows' first, 38 ms by recurrence (30 ms unsheared).
   template <bool DepthTest>
-  void CompositeGaussianRows(float sx, float sy, float inverse, float normalization, int px0,
-    int px1, int py0, int py1, float depth, float alpha, const Float4& rgb1,
-    StripState& strip) const
+  void CompositeGaussianRows(float sx, float sy, const GaussianRows& rows, int px0, int px1,
+    int py0, int py1, float depth, float alpha, const Float4& rgb1, StripState& strip) const
   {
-    float gx[64], gy[64];
-    const int nx = std::min(64, px1 - px0 + 1);
-    Gauss.Row(px0, sx, nx, inverse, gx);
-    Gauss.Row(py0, sy, std::min(64, py1 - py0 + 1), inverse, gy);
-    const float scale = alpha * normalization;
-    const int width = this->Cam.Width;
-    for (int py = py0; py <= py1; ++py)
+    const int nx = std::min(64, px1 - px0 + 1), ny = std::min(64, py1 - py0 + 1);
+    float gx[64 + 4], gy[64 + 4];
+    Gauss.Row(py0, sy, ny, rows.InverseY, gy);
+    const bool sheared = rows.Shear != 0.0f;
+    alignas(16) float g0[64 + 4], rho0[64 + 4];
+    alignas(16) int span0[64 + 4], span1[64 + 4];
+    float step = 1.0f;
+    if (sheared)
     {
-      const float wy = scale * gy[py - py0];
+      step = Exp4(Float4{ 0, 0, 0, 0 } - rows.InverseX)[0];
+      const float a = -0.5f * rows.InverseX;
+      for (int r = 0; r < ny; r += 4)
+      {
+        const Float4 y = __builtin_convertvector(Int4{ 0, 1, 2, 3 } + (py0 + r), Float4) - sy;
+        const Float4 centre = sx + rows.Shear * y;
+        Int4 k0 = CeilToInt4(centre - rows.HalfRow) - px0;
+        Int4 k1 = FloorToInt4(centre + rows.HalfRow) - px0;
+        k0 = k0 < 0 ? Int4{ 0, 0, 0, 0 } : k0;
+        k1 = k1 > nx - 1 ? Int4{ 0, 0, 0, 0 } + (nx - 1) : k1;
+        const Float4 u = __builtin_convertvector(k0 + px0, Float4) - centre;
+        const Float4 g = Exp4(a * u * u), rho = Exp4(a * (2.0f * u + 1.0f));
+        std::memcpy(g0 + r, &g, sizeof(g));
+        std::memcpy(rho0 + r, &rho, sizeof(rho));
+        std::memcpy(span0 + r, &k0, sizeof(k0));
+        std::memcpy(span1 + r, &k1, sizeof(k1));
+      }
+    }
+    else
+    {
+      Gauss.Row(px0, sx, nx, rows.InverseX, gx);
+    }
+    const float scale = alpha * rows.Weight;
+    const int width = this->Cam.Width;
+    for (int r = 0; r < ny; ++r)
+    {
+      const int py = py0 + r;
+      const float wy = scale * gy[r];
       if (wy < 1e-4f)
       {
         continue;
       }
       const std::int64_t first = static_cast<std::int64_t>(py) * width + px0;
-      float* pixel = this->Image + 4 * first;
       const float* z = DepthTest ? this->Cam.Depth + first : nullptr;
-      for (int k = 0; k < nx; ++k, pixel += 4)
+      if (!sheared)
+      {
+        float* pixel = this->Image + 4 * first;
+        for (int k = 0; k < nx; ++k, pixel += 4)
+        {
+          if (pixel[3] >= this->Threshold || (DepthTest && depth >= z[k]))
+          {
+            continue;
+          }
+          const float a = std::min(1.0f, wy * gx[k]);
+          if (this->Over(pixel, a, rgb1) && this->Opt.EarlyTermination)
+          {
+            strip.Opaque(px0 + k, py);
+          }
+        }
+        continue;
+      }
+      float g = wy * g0[r], rho = rho0[r];
+      float* pixel = this->Image + 4 * (first + span0[r]);
+      for (int k = span0[r]; k <= span1[r]; ++k, pixel += 4, g *= rho, rho *= step)
       {
         if (pixel[3] >= this->Threshold || (DepthTest && depth >= z[k]))
         {
           continue;
         }
-        const float a = std::min(1.0f, wy * gx[k]);
+        const float a = std::min(1.0f, g);
         if (this->Over(pixel, a, rgb1) && this->Opt.EarlyTermination)
         {
           strip.Opaque(px0 + k, py);
@@ -1772,9 +1890,17 @@ private:
   float CellPixels = 1.0f;       // projected cell edge (cube root of its volume) at w = 1
   double SurfaceCellPixels = 1.0; // projected largest cell edge at w = 1
   float DiskPixels = 1.0f;        // surface disk radius at w = 1
-  float SigmaPerCell = 0.45f;     // Gaussian sigma per projected cell
-  float InverseSigmaPerCell2 = 1.0f; // 1 / (SigmaPerCell CellPixels)^2
-  float GaussianWeight = 1.0f; // the kernel's normalization: 1 / its integral over a cell^2
+  /// The volume samples' Gaussian footprint on the image at w = 1 (ShapeVolumeFootprint);
+  /// variances scale with 1/w^2, lengths with 1/w.
+  struct VolumeShape
+  {
+    float InverseX = 1.0f, InverseY = 1.0f; // of the row factor and the column factor, at w = 1
+    float Shear = 0.0f;                     // a row's centre moves by Shear per pixel of dy
+    float HalfRow = 1.0f;                   // 2 sigma of the row factor
+    float RadiusX = 1.0f, RadiusY = 1.0f;   // the footprint's half box
+    float SmallestVariance = 1.0f;          // along the ellipse's minor axis, pixels^2
+    float Weight = 1.0f; // cell^2 over the footprint's integral (w-independent)
+  } Volume;
   // The same per pixel^2 of cell^2 for sigma held at half a pixel.
   const float HeldSigmaWeight = static_cast<float>(4.0 / (2.0 * Pi * GaussianMassInFootprint));
   float HalfWidth = 0.5f, HalfHeight = 0.5f;

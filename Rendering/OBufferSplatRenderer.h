@@ -17,9 +17,10 @@
  *   world origin. Samples are warped and projected 64 at a time (their loads and divisions
  *   overlap) and then splatted one by one in the same order, so the order is unchanged.
  * - Reconstruction: a footprint sized from the grid spacing and the projection (perspective:
- *   spacing x focal scale / w), for volume samples a Gaussian cut at 2 sigma per axis and
- *   normalized by that cut kernel's integral (a layer of samples sums to one), a disk for surface
- *   samples; "over" compositing front to back, premultiplied. A translucent surface adds its
+ *   spacing x focal scale / w), for volume samples the image of a Gaussian whose sigma along
+ *   each grid axis follows that axis's spacing (an ellipse for cells that are not cubes), cut
+ *   at 2 sigma and normalized by that cut kernel's integral (a layer of samples sums to one), a
+ *   disk for surface samples; "over" compositing front to back, premultiplied. A translucent surface adds its
  *   opacity once per pixel however many of its disks overlap there (a per-pixel layer memory).
  * - Skipping: bricks marked invisible (transparent for the transfer function) are never
  *   visited, and in the others only the samples that are not transparent; bricks outside the
@@ -141,7 +142,7 @@ struct SplatOptions
   bool CullOutsideFrustum = true;
   bool EarlyTermination = true;
   bool SkipInvisibleBricks = true;
-  double VolumeFootprint = 0.75; ///< Gaussian sigma = 0.6 x this x projected cell size
+  double VolumeFootprint = 0.75; ///< Gaussian sigma = 0.6 x this x the spacing, per axis
   double SurfaceFootprint = 1.0; ///< disk radius in projected cells
   /// Disks of one surface material closer than this many cells along the view (plus their
   /// diameter times the surface's slope, from its normal) are one layer of that surface: a

@@ -129,7 +129,8 @@ public:
 
   ///@{
   /// Footprint size relative to the projected cell: the Gaussian of volume samples has
-  /// sigma = 0.6 x VolumeFootprint cells (default 0.75); surface disks have radius
+  /// sigma = 0.6 x VolumeFootprint x the grid spacing along each axis (default 0.75; its image
+  /// is an ellipse where the cells are not cubes); surface disks have radius
   /// SurfaceFootprint cells (default 1: neighbouring samples of a surface can be two cells
   /// apart, and smaller disks leave holes between them).
   vtkSetClampMacro(VolumeFootprint, double, 0.25, 4.0);

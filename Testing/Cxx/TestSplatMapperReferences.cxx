@@ -246,7 +246,7 @@ TEST(SplatMapperReferences, CraniumWithBoneAndSkin)
   merge->Update();
   AddSplats(ours.Renderer, merge->GetOutput(), property, { 1, 2 });
   ours.Camera(bounds);
-  // 23.4 dB here: the bone and skin caps of the cut CT slab coincide and z-fight.
+  // 23.5 dB here: the bone and skin caps of the cut CT slab coincide and z-fight.
   Compare(ours, expected, "SplatCraniumBoneSkin",
     "(d) against the GPU ray caster with depth peeling", 22.5);
 }

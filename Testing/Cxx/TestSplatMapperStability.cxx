@@ -40,14 +40,16 @@
 
 namespace
 {
-/// One sample per grid point (zero offsets), 48^3 points of spacing 1 centred at the origin,
-/// with the scalar "Density" = density(x, r) at x, r = |x|; where it is NaN, no sample.
-vtkSmartPointer<vtkOBuffer> Volume(const std::function<double(const double*, double)>& density)
+/// One sample per grid point (zero offsets), 48^3 points of spacing 1 (along z `zSpacing`)
+/// centred at the origin, with the scalar "Density" = density(x, r) at x, r = |x|; where it is
+/// NaN, no sample.
+vtkSmartPointer<vtkOBuffer> Volume(
+  const std::function<double(const double*, double)>& density, double zSpacing = 1.0)
 {
   const int n = 48;
   vtkNew<vtkOBufferBuilder> builder;
-  const double origin[3] = { -23.5, -23.5, -23.5 };
-  const double spacing[3] = { 1, 1, 1 };
+  const double origin[3] = { -23.5, -23.5, -23.5 * zSpacing };
+  const double spacing[3] = { 1, 1, zSpacing };
   const int dims[3] = { n, n, n };
   builder->SetGrid(origin, spacing, dims, 3, 8);
   vtkNew<vtkFloatArray> values;
@@ -58,7 +60,7 @@ vtkSmartPointer<vtkOBuffer> Volume(const std::function<double(const double*, dou
     {
       for (int i = 0; i < n; ++i)
       {
-        const double x[3] = { origin[0] + i, origin[1] + j, origin[2] + k };
+        const double x[3] = { origin[0] + i, origin[1] + j, origin[2] + k * zSpacing };
         const double v = density(x, std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]));
         if (std::isnan(v))
         {
@@ -475,6 +477,98 @@ TEST(SplatMapperStability, SlabTakesTheOpacityOfItsThickness)
     EXPECT_GT(lowest, 0.8 * expected) << layers << " layers";
     EXPECT_LT(highest, 1.10 * expected) << layers << " layers";
   }
+}
+
+// A volume sample's footprint is the image of a Gaussian whose sigma along each grid axis is
+// 0.6 x VolumeFootprint x the spacing there (cells three times as deep as wide here, as a CT's
+// slices are deeper than wide; the cranium's 1.5 times), cut at 2 sigma: the second moments
+// of one sample's image are 0.7737 (a Gaussian cut at 2 sigma keeps that share of its
+// variance) times J diag(sigma^2) J^T, J the pixels per world unit along each axis from
+// vtkRenderer::WorldToDisplay, for a view oblique to all three axes; its centre is where
+// WorldToDisplay puts the sample. (The isotropic kernel of the cells' mean size used before
+// made every footprint round, moments 32.6, 0, 32.6 against 65.1, 36.9, 43.2, and fails this.)
+TEST(SplatMapperStability, FootprintIsTheImageOfTheCellsGaussian)
+{
+  const double spacing[3] = { 1.0, 1.0, 3.0 };
+  const double position[3] = { 0.5, 0.5, 1.5 }; // a grid point: -23.5 + 24, -70.5 + 3 x 24
+  auto one = Volume(
+    [&](const double* x, double) {
+      const bool here = std::fabs(x[0] - position[0]) < 0.1 &&
+        std::fabs(x[1] - position[1]) < 0.1 && std::fabs(x[2] - position[2]) < 0.1;
+      return here ? 1.0 : std::nan("");
+    },
+    spacing[2]);
+  ASSERT_EQ(one->GetNumberOfSamples(), 1);
+  Scene scene(one);
+  vtkNew<vtkColorTransferFunction> white;
+  white->AddRGBPoint(0.0, 1.0, 1.0, 1.0);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, 0.01); // faint: one sample's alpha is its weights
+  opacity->AddPoint(2.0, 0.01);
+  scene.Property->SetColor(white);
+  scene.Property->SetScalarOpacity(opacity);
+  double d[3] = { 0.5, 0.6, 0.62 };
+  vtkMath::Normalize(d);
+  scene.View(d, 100.0, true);
+  scene.Renderer->GetActiveCamera()->SetParallelScale(8.0); // 10 pixels per unit
+  const auto image = scene.Render();
+  ASSERT_EQ(image.size(), 4u * 160 * 160);
+  double sum = 0.0, mx = 0.0, my = 0.0;
+  for (int y = 0; y < 160; ++y)
+  {
+    for (int x = 0; x < 160; ++x)
+    {
+      const double alpha = image[4 * (y * 160 + x) + 3];
+      sum += alpha;
+      mx += alpha * x;
+      my += alpha * y;
+    }
+  }
+  ASSERT_GT(sum, 0.0);
+  mx /= sum;
+  my /= sum;
+  double cxx = 0.0, cxy = 0.0, cyy = 0.0;
+  for (int y = 0; y < 160; ++y)
+  {
+    for (int x = 0; x < 160; ++x)
+    {
+      const double alpha = image[4 * (y * 160 + x) + 3];
+      cxx += alpha * (x - mx) * (x - mx);
+      cxy += alpha * (x - mx) * (y - my);
+      cyy += alpha * (y - my) * (y - my);
+    }
+  }
+  cxx /= sum;
+  cxy /= sum;
+  cyy /= sum;
+  // The camera's pixels per world unit along each axis, by differences of WorldToDisplay.
+  auto display = [&](const double* p, double* out) {
+    scene.Renderer->SetWorldPoint(p[0], p[1], p[2], 1.0);
+    scene.Renderer->WorldToDisplay();
+    scene.Renderer->GetDisplayPoint(out);
+  };
+  double centre[3];
+  display(position, centre);
+  double exx = 0.0, exy = 0.0, eyy = 0.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    double p[3] = { position[0], position[1], position[2] }, q[3];
+    p[a] += 1.0;
+    display(p, q);
+    const double jx = q[0] - centre[0], jy = q[1] - centre[1];
+    const double sigma = 0.6 * scene.Mapper->GetVolumeFootprint() * spacing[a];
+    exx += sigma * sigma * jx * jx;
+    exy += sigma * sigma * jx * jy;
+    eyy += sigma * sigma * jy * jy;
+  }
+  const double kept = 0.7737; // variance of N(0, 1) cut at +-2
+  // Pixel centres are at display coordinates + 0.5.
+  EXPECT_NEAR(mx, centre[0] - 0.5, 0.05);
+  EXPECT_NEAR(my, centre[1] - 0.5, 0.05);
+  const double scale = std::sqrt(exx * eyy);
+  EXPECT_NEAR(cxx, kept * exx, 0.03 * kept * exx);
+  EXPECT_NEAR(cyy, kept * eyy, 0.03 * kept * eyy);
+  EXPECT_NEAR(cxy, kept * exy, 0.03 * kept * scale);
 }
 
 // An opaque plane in front of the ball's right half hides it there; one through the ball hides
