@@ -355,7 +355,6 @@ public:
     return c;
   }
 
-  /// Cull, order and bound the bricks of this frame.
   /**
    * The volume samples' footprint at w = 1 (VolumeShape): the image of an ellipsoidal
    * Gaussian whose sigma along each grid axis is `sigmaPerSpacing` times the spacing there,
@@ -400,6 +399,7 @@ public:
       (2.0 * Pi * std::sqrt(det) * GaussianMassInFootprint));
   }
 
+  /// Cull, order and bound the bricks of this frame.
   void PrepareBricks(SplatStatistics& stats)
   {
     const Grid& g = this->In.BaseGrid;
@@ -1683,8 +1683,8 @@ public:
     float InverseX = 4.0f, InverseY = 4.0f, Shear = 0.0f, HalfRow = 1.0f, Weight = 1.0f;
   };
 
-  /// A Gaussian footprint: one exp table lookup per row and per column (per row again for a
-  /// sheared one).
+  /// A Gaussian footprint: one row of weights for the columns and one for the rows (sheared,
+  /// each row its own, CompositeGaussianRows).
   void CompositeGaussian(float sx, float sy, const GaussianRows& rows, int px0, int px1,
     int py0, int py1, float depth, float alpha, const Float4& rgb1, StripState& strip) const
   {
