@@ -33,6 +33,14 @@ using Vec4 = std::array<double, 4>;
 #else
 #define OBUFFER_SPLAT_HOT
 #endif
+/// For callees of those that GCC would otherwise keep out of line, and so baseline: the
+/// Gaussian's pixel loop ran at the baseline's speed when it stopped being inlined (the CT
+/// frame 36.6 -> 39.7 ms).
+#if defined(__GNUC__)
+#define OBUFFER_SPLAT_INLINE __attribute__((always_inline)) inline
+#else
+#define OBUFFER_SPLAT_INLINE inline
+#endif
 
 /// Four floats in one SSE register (GCC/Clang vector extension): a sample's clip coordinates.
 /// Per-sample warping adds small table entries to a row origin computed in double, so float
@@ -60,27 +68,32 @@ constexpr double Pi = 3.14159265358979323846;
 /// only, which cost 0.14 dB against FixedPoint and, opaque later, 5 % of the CT frame's time.
 const double GaussianMassInFootprint = std::pow(std::erf(std::sqrt(2.0)), 2);
 
-/// exp(-x/2) for x = d^2 / sigma^2 in [0, 4] (the footprint ends at 2 sigma), by a
-/// polynomial of degree 5 (Chebyshev fit, error under 4e-5; the table of 1024 entries it
-/// replaced was off by up to 2e-3, and no faster).
+/// exp(-x/2) for x = d^2 / sigma^2 in [0, 4] (the footprint ends at 2 sigma), 0 past it (and
+/// for NaN), four lanes: a polynomial of degree 5 (Chebyshev fit, error under 4e-5; the table
+/// of 1024 entries it replaced was off by up to 2e-3, and no faster).
+inline Float4 CutGaussian(const Float4& x)
+{
+  Float4 p = Float4{ 0, 0, 0, 0 } - 9.954902607614568e-05f;
+  p = p * x + 0.001997907301140755f;
+  p = p * x - 0.01965860103952999f;
+  p = p * x + 0.12389110187783307f;
+  p = p * x - 0.49957308094389286f;
+  p = p * x + 0.9999604420232234f;
+  return x <= 4.0f ? p : Float4{ 0, 0, 0, 0 };
+}
+
+/// Rows of a footprint's weights.
 struct GaussianRows1D
 {
   /// exp(-x/2) for x = (first + k - centre)^2 inverse, k in [0, n), into out[0, n rounded up
-  /// to 4), 0 past 2 sigma (and for NaN), four lanes at a time.
+  /// to 4), 0 past 2 sigma, four lanes at a time.
   void Row(int first, float centre, int n, float inverse, float* out) const
   {
     for (int k = 0; k < n; k += 4)
     {
       const Int4 lane = Int4{ 0, 1, 2, 3 } + (first + k);
       const Float4 d = __builtin_convertvector(lane, Float4) - centre;
-      const Float4 x = d * d * inverse;
-      Float4 p = Float4{ 0, 0, 0, 0 } - 9.954902607614568e-05f;
-      p = p * x + 0.001997907301140755f;
-      p = p * x - 0.01965860103952999f;
-      p = p * x + 0.12389110187783307f;
-      p = p * x - 0.49957308094389286f;
-      p = p * x + 0.9999604420232234f;
-      const Float4 value = x <= 4.0f ? p : Float4{ 0, 0, 0, 0 };
+      const Float4 value = CutGaussian(d * d * inverse);
       std::memcpy(out + k, &value, sizeof(value));
     }
   }
@@ -191,29 +204,6 @@ inline Int4 CeilToInt4(const Float4& x)
 {
   const Int4 i = __builtin_convertvector(x, Int4);
   return i - (x > __builtin_convertvector(i, Float4));
-}
-
-/// e^y, four lanes, y clamped to [-80, 80]: 2^n by the exponent bits times 2^f, f in [0, 1),
-/// by its Taylor polynomial of degree 6 (relative error under 2e-5). Written by hand: no
-/// vector exp is at hand for GCC's vector types without -ffast-math's libmvec.
-inline Float4 Exp4(Float4 y)
-{
-  y = y < -80.0f ? Float4{ -80, -80, -80, -80 } : y;
-  y = y > 80.0f ? Float4{ 80, 80, 80, 80 } : y;
-  const Float4 t = y * 1.44269504f; // log2(e)
-  const Int4 n = FloorToInt4(t);
-  const Float4 f = t - __builtin_convertvector(n, Float4);
-  Float4 p = Float4{ 0, 0, 0, 0 } + 1.5403530e-4f; // ln(2)^6 / 6!
-  p = p * f + 1.3333558e-3f;
-  p = p * f + 9.6181291e-3f;
-  p = p * f + 5.5504109e-2f;
-  p = p * f + 2.4022651e-1f;
-  p = p * f + 6.9314718e-1f;
-  p = p * f + 1.0f;
-  Float4 scale;
-  const Int4 bits = (n + 127) << 23;
-  std::memcpy(&scale, &bits, sizeof(scale));
-  return p * scale;
 }
 
 /// A splat's footprint in pixels: A dx^2 + 2 B dx dy + C dy^2 <= 1 about its centre.
@@ -1685,8 +1675,9 @@ public:
 
   /// A Gaussian footprint: one row of weights for the columns and one for the rows (sheared,
   /// each row its own, CompositeGaussianRows).
-  void CompositeGaussian(float sx, float sy, const GaussianRows& rows, int px0, int px1,
-    int py0, int py1, float depth, float alpha, const Float4& rgb1, StripState& strip) const
+  OBUFFER_SPLAT_INLINE void CompositeGaussian(float sx, float sy, const GaussianRows& rows,
+    int px0, int px1, int py0, int py1, float depth, float alpha, const Float4& rgb1,
+    StripState& strip) const
   {
     if (this->Cam.Depth)
     {
@@ -1704,24 +1695,33 @@ public:
   /// column factor is one row of weights for every row. Sheared, each row's factor is a
   /// Gaussian centred at its own x and cut at HalfRow from it; its weights come by
   /// recurrence, g(k + 1) = g(k) rho(k), rho(k + 1) = rho(k) exp(-InverseX), from each row's
-  /// first g and rho, four rows at a time (Exp4). Case 1 of BenchmarkHybridRendering took
-  /// 45 ms a frame with a row of weights from the polynomial per pixel row, 42 ms with all
-  /// rows' first, 38 ms by recurrence (30 ms unsheared).
+  /// first g and rho, four rows at a time, for rows of up to 5 pixels. Case 1 of
+  /// BenchmarkHybridRendering took 45 ms a frame with a row of weights from the polynomial per
+  /// pixel row, 42 ms with all rows' first, 38 ms by recurrence from a general vector exp,
+  /// 36.7-37.6 ms from CutGaussian alone (30-32 ms with the shear forced to zero).
   template <bool DepthTest>
-  void CompositeGaussianRows(float sx, float sy, const GaussianRows& rows, int px0, int px1,
-    int py0, int py1, float depth, float alpha, const Float4& rgb1, StripState& strip) const
+  OBUFFER_SPLAT_INLINE void CompositeGaussianRows(float sx, float sy, const GaussianRows& rows,
+    int px0, int px1, int py0, int py1, float depth, float alpha, const Float4& rgb1,
+    StripState& strip) const
   {
     const int nx = std::min(64, px1 - px0 + 1), ny = std::min(64, py1 - py0 + 1);
     float gx[64 + 4], gy[64 + 4];
     Gauss.Row(py0, sy, ny, rows.InverseY, gy);
     const bool sheared = rows.Shear != 0.0f;
-    alignas(16) float g0[64 + 4], rho0[64 + 4];
+    // Sheared rows of up to 5 pixels (HalfRow <= 2: sigma <= 1, InverseX >= 1) take their
+    // weights by recurrence, within 1e-3 of exact at a row's end; longer ones, where a
+    // recurrence's error grows with the square of the length, a row of weights each.
+    const bool recurrence = rows.HalfRow <= 2.0f;
+    alignas(16) float g0[64 + 4], rho0[64 + 4], centres[64 + 4];
     alignas(16) int span0[64 + 4], span1[64 + 4];
     float step = 1.0f;
     if (sheared)
     {
-      step = Exp4(Float4{ 0, 0, 0, 0 } - rows.InverseX)[0];
-      const float a = -0.5f * rows.InverseX;
+      // Every pixel of a row's span is within 2 sigma of its centre, so CutGaussian gives each
+      // row's first weight g and the next one's (rho = their ratio), and, with InverseX <= 4
+      // (sigma at least half a pixel), exp(-InverseX) = CutGaussian(InverseX)^2.
+      step = CutGaussian(Float4{ 0, 0, 0, 0 } + rows.InverseX)[0];
+      step *= step;
       for (int r = 0; r < ny; r += 4)
       {
         const Float4 y = __builtin_convertvector(Int4{ 0, 1, 2, 3 } + (py0 + r), Float4) - sy;
@@ -1730,12 +1730,17 @@ public:
         Int4 k1 = FloorToInt4(centre + rows.HalfRow) - px0;
         k0 = k0 < 0 ? Int4{ 0, 0, 0, 0 } : k0;
         k1 = k1 > nx - 1 ? Int4{ 0, 0, 0, 0 } + (nx - 1) : k1;
-        const Float4 u = __builtin_convertvector(k0 + px0, Float4) - centre;
-        const Float4 g = Exp4(a * u * u), rho = Exp4(a * (2.0f * u + 1.0f));
-        std::memcpy(g0 + r, &g, sizeof(g));
-        std::memcpy(rho0 + r, &rho, sizeof(rho));
         std::memcpy(span0 + r, &k0, sizeof(k0));
         std::memcpy(span1 + r, &k1, sizeof(k1));
+        std::memcpy(centres + r, &centre, sizeof(centre));
+        if (recurrence)
+        {
+          const Float4 u = __builtin_convertvector(k0 + px0, Float4) - centre;
+          const Float4 g = CutGaussian(u * u * rows.InverseX);
+          const Float4 rho = CutGaussian((u + 1.0f) * (u + 1.0f) * rows.InverseX) / g;
+          std::memcpy(g0 + r, &g, sizeof(g));
+          std::memcpy(rho0 + r, &rho, sizeof(rho));
+        }
       }
     }
     else
@@ -1771,9 +1776,31 @@ public:
         }
         continue;
       }
+      const int k0 = span0[r], k1 = span1[r];
+      if (k0 > k1)
+      {
+        continue;
+      }
+      float* pixel = this->Image + 4 * (first + k0);
+      if (!recurrence)
+      {
+        Gauss.Row(px0 + k0, centres[r], k1 - k0 + 1, rows.InverseX, gx + k0);
+        for (int k = k0; k <= k1; ++k, pixel += 4)
+        {
+          if (pixel[3] >= this->Threshold || (DepthTest && depth >= z[k]))
+          {
+            continue;
+          }
+          const float a = std::min(1.0f, wy * gx[k]);
+          if (this->Over(pixel, a, rgb1) && this->Opt.EarlyTermination)
+          {
+            strip.Opaque(px0 + k, py);
+          }
+        }
+        continue;
+      }
       float g = wy * g0[r], rho = rho0[r];
-      float* pixel = this->Image + 4 * (first + span0[r]);
-      for (int k = span0[r]; k <= span1[r]; ++k, pixel += 4, g *= rho, rho *= step)
+      for (int k = k0; k <= k1; ++k, pixel += 4, g *= rho, rho *= step)
       {
         if (pixel[3] >= this->Threshold || (DepthTest && depth >= z[k]))
         {

@@ -509,66 +509,75 @@ TEST(SplatMapperStability, FootprintIsTheImageOfTheCellsGaussian)
   scene.Property->SetScalarOpacity(opacity);
   double d[3] = { 0.5, 0.6, 0.62 };
   vtkMath::Normalize(d);
-  scene.View(d, 100.0, true);
-  scene.Renderer->GetActiveCamera()->SetParallelScale(8.0); // 10 pixels per unit
-  const auto image = scene.Render();
-  ASSERT_EQ(image.size(), 4u * 160 * 160);
-  double sum = 0.0, mx = 0.0, my = 0.0;
-  for (int y = 0; y < 160; ++y)
+  // 10 pixels per unit (rows of the footprint up to 18 pixels long, each its own weights), and
+  // 1.33 (rows of up to 4 pixels, weights by recurrence; there the pixels' sampling of a
+  // Gaussian of about one pixel moves its moments by up to 4 % and its centre by 0.06 pixels,
+  // the same with rows of their own weights).
+  for (const double parallelScale : { 8.0, 60.0 })
   {
-    for (int x = 0; x < 160; ++x)
+    const bool fine = parallelScale < 10.0;
+    const double moments = fine ? 0.03 : 0.06, offCentre = fine ? 0.05 : 0.1;
+    scene.View(d, 100.0, true);
+    scene.Renderer->GetActiveCamera()->SetParallelScale(parallelScale);
+    const auto image = scene.Render();
+    ASSERT_EQ(image.size(), 4u * 160 * 160);
+    double sum = 0.0, mx = 0.0, my = 0.0;
+    for (int y = 0; y < 160; ++y)
     {
-      const double alpha = image[4 * (y * 160 + x) + 3];
-      sum += alpha;
-      mx += alpha * x;
-      my += alpha * y;
+      for (int x = 0; x < 160; ++x)
+      {
+        const double alpha = image[4 * (y * 160 + x) + 3];
+        sum += alpha;
+        mx += alpha * x;
+        my += alpha * y;
+      }
     }
-  }
-  ASSERT_GT(sum, 0.0);
-  mx /= sum;
-  my /= sum;
-  double cxx = 0.0, cxy = 0.0, cyy = 0.0;
-  for (int y = 0; y < 160; ++y)
-  {
-    for (int x = 0; x < 160; ++x)
+    ASSERT_GT(sum, 0.0);
+    mx /= sum;
+    my /= sum;
+    double cxx = 0.0, cxy = 0.0, cyy = 0.0;
+    for (int y = 0; y < 160; ++y)
     {
-      const double alpha = image[4 * (y * 160 + x) + 3];
-      cxx += alpha * (x - mx) * (x - mx);
-      cxy += alpha * (x - mx) * (y - my);
-      cyy += alpha * (y - my) * (y - my);
+      for (int x = 0; x < 160; ++x)
+      {
+        const double alpha = image[4 * (y * 160 + x) + 3];
+        cxx += alpha * (x - mx) * (x - mx);
+        cxy += alpha * (x - mx) * (y - my);
+        cyy += alpha * (y - my) * (y - my);
+      }
     }
+    cxx /= sum;
+    cxy /= sum;
+    cyy /= sum;
+    // The camera's pixels per world unit along each axis, by differences of WorldToDisplay.
+    auto display = [&](const double* p, double* out) {
+      scene.Renderer->SetWorldPoint(p[0], p[1], p[2], 1.0);
+      scene.Renderer->WorldToDisplay();
+      scene.Renderer->GetDisplayPoint(out);
+    };
+    double centre[3];
+    display(position, centre);
+    double exx = 0.0, exy = 0.0, eyy = 0.0;
+    for (int a = 0; a < 3; ++a)
+    {
+      double p[3] = { position[0], position[1], position[2] }, q[3];
+      p[a] += 1.0;
+      display(p, q);
+      const double jx = q[0] - centre[0], jy = q[1] - centre[1];
+      const double sigma = 0.6 * scene.Mapper->GetVolumeFootprint() * spacing[a];
+      exx += sigma * sigma * jx * jx;
+      exy += sigma * sigma * jx * jy;
+      eyy += sigma * sigma * jy * jy;
+    }
+    const double kept = 0.7737; // variance of N(0, 1) cut at +-2
+    // Pixel centres are at display coordinates + 0.5.
+    EXPECT_NEAR(mx, centre[0] - 0.5, offCentre) << parallelScale;
+    EXPECT_NEAR(my, centre[1] - 0.5, offCentre) << parallelScale;
+    const double scale = std::sqrt(exx * eyy);
+    EXPECT_NEAR(cxx, kept * exx, moments * kept * exx) << parallelScale;
+    EXPECT_NEAR(cyy, kept * eyy, moments * kept * eyy) << parallelScale;
+    EXPECT_NEAR(cxy, kept * exy, moments * kept * scale) << parallelScale;
   }
-  cxx /= sum;
-  cxy /= sum;
-  cyy /= sum;
-  // The camera's pixels per world unit along each axis, by differences of WorldToDisplay.
-  auto display = [&](const double* p, double* out) {
-    scene.Renderer->SetWorldPoint(p[0], p[1], p[2], 1.0);
-    scene.Renderer->WorldToDisplay();
-    scene.Renderer->GetDisplayPoint(out);
-  };
-  double centre[3];
-  display(position, centre);
-  double exx = 0.0, exy = 0.0, eyy = 0.0;
-  for (int a = 0; a < 3; ++a)
-  {
-    double p[3] = { position[0], position[1], position[2] }, q[3];
-    p[a] += 1.0;
-    display(p, q);
-    const double jx = q[0] - centre[0], jy = q[1] - centre[1];
-    const double sigma = 0.6 * scene.Mapper->GetVolumeFootprint() * spacing[a];
-    exx += sigma * sigma * jx * jx;
-    exy += sigma * sigma * jx * jy;
-    eyy += sigma * sigma * jy * jy;
-  }
-  const double kept = 0.7737; // variance of N(0, 1) cut at +-2
-  // Pixel centres are at display coordinates + 0.5.
-  EXPECT_NEAR(mx, centre[0] - 0.5, 0.05);
-  EXPECT_NEAR(my, centre[1] - 0.5, 0.05);
-  const double scale = std::sqrt(exx * eyy);
-  EXPECT_NEAR(cxx, kept * exx, 0.03 * kept * exx);
-  EXPECT_NEAR(cyy, kept * eyy, 0.03 * kept * eyy);
-  EXPECT_NEAR(cxy, kept * exy, 0.03 * kept * scale);
 }
 
 // An opaque plane in front of the ball's right half hides it there; one through the ball hides
