@@ -1759,32 +1759,23 @@ public:
       }
       const std::int64_t first = static_cast<std::int64_t>(py) * width + px0;
       const float* z = DepthTest ? this->Cam.Depth + first : nullptr;
-      if (!sheared)
+      int k0 = 0, k1 = nx - 1;
+      if (sheared)
       {
-        float* pixel = this->Image + 4 * first;
-        for (int k = 0; k < nx; ++k, pixel += 4)
+        k0 = span0[r];
+        k1 = span1[r];
+        if (k0 > k1)
         {
-          if (pixel[3] >= this->Threshold || (DepthTest && depth >= z[k]))
-          {
-            continue;
-          }
-          const float a = std::min(1.0f, wy * gx[k]);
-          if (this->Over(pixel, a, rgb1) && this->Opt.EarlyTermination)
-          {
-            strip.Opaque(px0 + k, py);
-          }
+          continue;
         }
-        continue;
-      }
-      const int k0 = span0[r], k1 = span1[r];
-      if (k0 > k1)
-      {
-        continue;
       }
       float* pixel = this->Image + 4 * (first + k0);
-      if (!recurrence)
+      if (!sheared || !recurrence)
       {
-        Gauss.Row(px0 + k0, centres[r], k1 - k0 + 1, rows.InverseX, gx + k0);
+        if (sheared)
+        {
+          Gauss.Row(px0 + k0, centres[r], k1 - k0 + 1, rows.InverseX, gx + k0);
+        }
         for (int k = k0; k <= k1; ++k, pixel += 4)
         {
           if (pixel[3] >= this->Threshold || (DepthTest && depth >= z[k]))
