@@ -20,6 +20,8 @@ namespace obuffer
 {
 namespace
 {
+// The pass-through shader of VTK's display helper (vtkTextureObjectVS) is not installed with
+// VTK, hence this one, with the attribute names vtkOpenGLRenderUtilities::RenderQuad binds.
 const char* const VertexShader = "//VTK::System::Dec\n"
                                  "in vec4 vertexMC;\n"
                                  "in vec2 tcoordMC;\n"
@@ -58,6 +60,10 @@ bool ImageDisplay::Draw(
     return false;
   }
   const int used[2] = { rect[2] - rect[0] + 1, rect[3] - rect[1] + 1 };
+  if (used[0] <= 0 || used[1] <= 0)
+  {
+    return true; // nothing to draw
+  }
   vtkOpenGLState* state = window->GetState();
 
   // The rectangle as 16-bit RGBA, clamped to [0, 1]: a float texture of the image's rows in

@@ -41,8 +41,9 @@ public:
 
   /// Draws the pixels [rect[0], rect[2]] x [rect[1], rect[3]] (inclusive, rows from the
   /// bottom) of `rgba`, an image of the renderer's viewport size `size`, onto the same pixels
-  /// of the renderer's viewport. The renderer's window must be an OpenGL one and current.
-  /// Returns false (and draws nothing) when the GL objects could not be made.
+  /// of the renderer's viewport (an empty rectangle, rect[2] < rect[0] or rect[3] < rect[1],
+  /// draws nothing). The renderer's window must be an OpenGL one and current. Returns false
+  /// (and draws nothing) when the GL objects could not be made.
   bool Draw(vtkRenderer* renderer, const float* rgba, const int size[2], const int rect[4]);
 
   void ReleaseGraphicsResources(vtkWindow* window);

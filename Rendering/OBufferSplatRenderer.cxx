@@ -82,23 +82,18 @@ inline Float4 CutGaussian(const Float4& x)
   return x <= 4.0f ? p : Float4{ 0, 0, 0, 0 };
 }
 
-/// Rows of a footprint's weights.
-struct GaussianRows1D
+/// exp(-x/2) for x = (first + k - centre)^2 inverse, k in [0, n), into out[0, n rounded up to
+/// 4), 0 past 2 sigma, four lanes at a time: a row of a footprint's weights.
+inline void GaussianRow(int first, float centre, int n, float inverse, float* out)
 {
-  /// exp(-x/2) for x = (first + k - centre)^2 inverse, k in [0, n), into out[0, n rounded up
-  /// to 4), 0 past 2 sigma, four lanes at a time.
-  void Row(int first, float centre, int n, float inverse, float* out) const
+  for (int k = 0; k < n; k += 4)
   {
-    for (int k = 0; k < n; k += 4)
-    {
-      const Int4 lane = Int4{ 0, 1, 2, 3 } + (first + k);
-      const Float4 d = __builtin_convertvector(lane, Float4) - centre;
-      const Float4 value = CutGaussian(d * d * inverse);
-      std::memcpy(out + k, &value, sizeof(value));
-    }
+    const Int4 lane = Int4{ 0, 1, 2, 3 } + (first + k);
+    const Float4 d = __builtin_convertvector(lane, Float4) - centre;
+    const Float4 value = CutGaussian(d * d * inverse);
+    std::memcpy(out + k, &value, sizeof(value));
   }
-};
-const GaussianRows1D Gauss;
+}
 
 /// v in all four lanes.
 inline Float4 Broadcast(float v)
@@ -385,8 +380,8 @@ public:
     v.RadiusX = v.HalfRow + std::fabs(v.Shear) * v.RadiusY;
     v.SmallestVariance =
       static_cast<float>(0.5 * (xx + yy) - std::sqrt(0.25 * (xx - yy) * (xx - yy) + xy * xy));
-    v.Weight = static_cast<float>(this->CellPixels * this->CellPixels /
-      (2.0 * Pi * std::sqrt(det) * GaussianMassInFootprint));
+    v.Weight = static_cast<float>(std::min(1.0, this->CellPixels * this->CellPixels /
+      (2.0 * Pi * std::sqrt(det) * GaussianMassInFootprint)));
   }
 
   /// Cull, order and bound the bricks of this frame.
@@ -1379,8 +1374,7 @@ public:
       const float w2 = c[3] * c[3];
       rx = GaussianRadius(v.RadiusX * inv);
       ry = GaussianRadius(v.RadiusY * inv);
-      rows = { v.InverseX * w2, v.InverseY * w2, v.Shear, v.HalfRow * inv,
-        std::min(1.0f, v.Weight) };
+      rows = { v.InverseX * w2, v.InverseY * w2, v.Shear, v.HalfRow * inv, v.Weight };
     }
     else
     {
@@ -1706,7 +1700,7 @@ public:
   {
     const int nx = std::min(64, px1 - px0 + 1), ny = std::min(64, py1 - py0 + 1);
     float gx[64 + 4], gy[64 + 4];
-    Gauss.Row(py0, sy, ny, rows.InverseY, gy);
+    GaussianRow(py0, sy, ny, rows.InverseY, gy);
     const bool sheared = rows.Shear != 0.0f;
     // Sheared rows of up to 5 pixels (HalfRow <= 2: sigma <= 1, InverseX >= 1) take their
     // weights by recurrence, within 1e-3 of exact at a row's end; longer ones, where a
@@ -1745,7 +1739,7 @@ public:
     }
     else
     {
-      Gauss.Row(px0, sx, nx, rows.InverseX, gx);
+      GaussianRow(px0, sx, nx, rows.InverseX, gx);
     }
     const float scale = alpha * rows.Weight;
     const int width = this->Cam.Width;
@@ -1774,7 +1768,7 @@ public:
       {
         if (sheared)
         {
-          Gauss.Row(px0 + k0, centres[r], k1 - k0 + 1, rows.InverseX, gx + k0);
+          GaussianRow(px0 + k0, centres[r], k1 - k0 + 1, rows.InverseX, gx + k0);
         }
         for (int k = k0; k <= k1; ++k, pixel += 4)
         {
@@ -1917,7 +1911,7 @@ private:
     float HalfRow = 1.0f;                   // 2 sigma of the row factor
     float RadiusX = 1.0f, RadiusY = 1.0f;   // the footprint's half box
     float SmallestVariance = 1.0f;          // along the ellipse's minor axis, pixels^2
-    float Weight = 1.0f; // cell^2 over the footprint's integral (w-independent)
+    float Weight = 1.0f; // cell^2 over the footprint's integral, at most 1 (w-independent)
   } Volume;
   // The same per pixel^2 of cell^2 for sigma held at half a pixel.
   const float HeldSigmaWeight = static_cast<float>(4.0 / (2.0 * Pi * GaussianMassInFootprint));

@@ -20,8 +20,9 @@
  *   spacing x focal scale / w), for volume samples the image of a Gaussian whose sigma along
  *   each grid axis follows that axis's spacing (an ellipse for cells that are not cubes), cut
  *   at 2 sigma and normalized by that cut kernel's integral (a layer of samples sums to one), a
- *   disk for surface samples; "over" compositing front to back, premultiplied. A translucent surface adds its
- *   opacity once per pixel however many of its disks overlap there (a per-pixel layer memory).
+ *   disk for surface samples; "over" compositing front to back, premultiplied. A translucent
+ *   surface adds its opacity once per pixel however many of its disks overlap there (a
+ *   per-pixel layer memory).
  * - Skipping: bricks marked invisible (transparent for the transfer function) are never
  *   visited, and in the others only the samples that are not transparent; bricks outside the
  *   view frustum are culled; a pixel stops accumulating once it is opaque (early termination),

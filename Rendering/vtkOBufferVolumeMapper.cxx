@@ -929,12 +929,7 @@ void vtkOBufferVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
   // sample against the depth buffer), each pixel where it was rendered. Only the rectangle the
   // splats can have touched is drawn: the pixels outside it are transparent and would add
   // nothing.
-  const int* drawn = stats.Drawn;
-  if (drawn[2] < drawn[0] || drawn[3] < drawn[1])
-  {
-    return;
-  }
-  if (!in.Display.Draw(renderer, in.Image.data(), in.ImageSize, drawn))
+  if (!in.Display.Draw(renderer, in.Image.data(), in.ImageSize, stats.Drawn))
   {
     vtkErrorMacro("Could not draw the splatted image: no OpenGL texture or shader.");
   }
